@@ -1,0 +1,87 @@
+#pragma once
+/// Bilinear softening bond law (Niazi et al. 2021, as used by the source
+/// paper), with irreversible damage and secant unloading (MODEL.md 2.2).
+
+#include <pdem/bond/micromodulus.hpp>
+#include <pdem/concepts.hpp>
+
+#include <algorithm>
+
+namespace pdem {
+
+/// Bilinear softening: linear up to s1, linear softening to zero force at
+/// sc, broken beyond. Each bond keeps its damage
+/// d = max over time of sc (s - s1) / (s (sc - s1)) in [0, 1], and the force
+/// is f = (1 - d) c s in tension (so unloading follows the secant to the
+/// origin and dissipates energy) and f = c s in compression.
+template <class T>
+struct BilinearSoftening {
+  using scalar_type = T;
+  using history_type = float;  // bond damage d
+
+  T c;           ///< micromodulus [N/m^6]
+  T s1;          ///< stretch at the end of the linear branch [-]
+  T sc;          ///< stretch at which the bond breaks [-]
+  double delta;  ///< horizon the law was calibrated for [m]
+
+  /// From raw parameters. Throws pdem::InvalidArgument naming a bad one,
+  /// including sc <= s1.
+  BilinearSoftening(double c_, double s1_, double sc_, double delta_)
+      : c(T(c_)), s1(T(s1_)), sc(T(sc_)), delta(delta_) {
+    detail::require_positive("BilinearSoftening.c (micromodulus)", c_);
+    detail::require_positive("BilinearSoftening.s1", s1_);
+    detail::require_positive("BilinearSoftening.sc", sc_);
+    detail::require_positive("BilinearSoftening.delta (horizon)", delta_);
+    detail::require(sc_ > s1_, "BilinearSoftening.sc", detail::to_text(sc_) + " (s1 = " + detail::to_text(s1_) + ")",
+                    "sc must be greater than s1");
+  }
+
+  /// From Young's modulus E [Pa], the ultimate tensile strength sigma_u
+  /// [Pa] and the fracture energy Gf [J/m^2]: s1 = sigma_u / E and
+  /// sc = 10 Gf / (pi c s1 delta^5) (MODEL.md 2.2).
+  static BilinearSoftening from_material(double E, double sigma_u, double Gf, const Horizon& hz,
+                                         Calibration cal = Calibration::lattice) {
+    detail::require_positive("sigma_u (tensile strength)", sigma_u);
+    detail::require_positive("Gf (fracture energy)", Gf);
+    const double c = micromodulus(E, hz, cal);
+    const double d = hz.delta();
+    const double s1 = sigma_u / E;
+    const double sc = 10.0 * Gf / (std::numbers::pi * c * s1 * d * d * d * d * d);
+    detail::require(sc > s1, "Gf (fracture energy)", Gf,
+                    "too small for sigma_u and E: it gives sc <= s1 (raise Gf or lower sigma_u)");
+    return BilinearSoftening(c, s1, sc, d);
+  }
+
+  static constexpr history_type intact_history() noexcept { return 0.0f; }
+  static constexpr history_type broken_history() noexcept { return 1.0f; }
+  static constexpr bool is_broken(history_type d) noexcept { return d >= 1.0f; }
+
+  /// Damage the envelope implies at stretch s > s1.
+  T envelope_damage(T s) const noexcept {
+    if (s >= sc) return T(1);
+    return std::clamp(sc * (s - s1) / (s * (sc - s1)), T(0), T(1));
+  }
+
+  /// Force density [N/m^6] at stretch s; updates the damage when s > s1.
+  T update(T s, history_type& d) const noexcept {
+    if (s > s1) d = std::max(d, history_type(envelope_damage(s)));
+    return force(s, d);
+  }
+  /// Force density at stretch s with the current damage (no update).
+  T force(T s, history_type d) const noexcept {
+    if (d >= 1.0f) return T(0);
+    return s < T(0) ? c * s : (T(1) - T(d)) * c * s;
+  }
+  /// Recoverable energy per bond, per unit reference length and per V_i V_j [J/m^7].
+  T energy(T s, history_type d) const noexcept {
+    if (d >= 1.0f) return T(0);
+    return T(0.5) * (s < T(0) ? c : (T(1) - T(d)) * c) * s * s;
+  }
+  T max_stiffness() const noexcept { return c; }
+  double horizon() const noexcept { return delta; }
+};
+
+static_assert(BondLaw<BilinearSoftening<double>>);
+static_assert(BondLaw<BilinearSoftening<float>>);
+
+}  // namespace pdem

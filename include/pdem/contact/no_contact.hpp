@@ -1,0 +1,12 @@
+#pragma once
+/// The null contact policy.
+
+namespace pdem {
+
+/// No contact at all: the solver compiles the contact stage out, so a
+/// PD-only scene does no contact work and stores no contact state.
+struct NoContact {
+  static constexpr bool enabled = false;
+};
+
+}  // namespace pdem

@@ -1,0 +1,62 @@
+#pragma once
+/// Velocity Verlet (kick-drift-kick) with prescribed-velocity dofs.
+
+#include <pdem/concepts.hpp>
+#include <pdem/integrate/node_state.hpp>
+
+namespace pdem {
+
+/// Velocity Verlet, second order and symplectic (Swope et al. 1982):
+/// v += dt/2 a; u += dt v; (forces); v += dt/2 a, with a = f/m + g.
+/// Prescribed dofs take their prescribed velocity instead of the kick.
+struct VelocityVerlet {
+  static constexpr const char* name = "velocity-verlet";
+
+  template <class T>
+  void before_force(NodeState<T>& s, T dt) const {
+    kick(s, T(0.5) * dt);
+    const std::size_t n = s.size();
+    T* __restrict ux = s.u.x.data();
+    T* __restrict uy = s.u.y.data();
+    T* __restrict uz = s.u.z.data();
+    const T* __restrict vx = s.v.x.data();
+    const T* __restrict vy = s.v.y.data();
+    const T* __restrict vz = s.v.z.data();
+#pragma omp parallel for simd schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      ux[i] += dt * vx[i];
+      uy[i] += dt * vy[i];
+      uz[i] += dt * vz[i];
+    }
+  }
+
+  template <class T>
+  void after_force(NodeState<T>& s, T dt) const {
+    kick(s, T(0.5) * dt);
+  }
+
+  /// v += h (f/m + g); prescribed dofs are set to their velocity.
+  template <class T>
+  static void kick(NodeState<T>& s, T h) {
+    const std::size_t n = s.size();
+    for (int c = 0; c < 3; ++c) {
+      T* __restrict v = s.v[c].data();
+      const T* __restrict f = s.f[c].data();
+      const T* __restrict im = s.inv_mass.data();
+      const T* __restrict vf = s.v_fix[c].data();
+      const std::uint8_t* __restrict fix = s.fix.data();
+      const T g = s.gravity[c];
+      const std::uint8_t bit = std::uint8_t(1u << c);
+#pragma omp parallel for simd schedule(static)
+      for (std::size_t i = 0; i < n; ++i) {
+        const T nv = v[i] + h * (f[i] * im[i] + g);
+        v[i] = (fix[i] & bit) ? vf[i] : nv;
+      }
+    }
+  }
+};
+
+static_assert(Integrator<VelocityVerlet, NodeState<double>>);
+static_assert(Integrator<VelocityVerlet, NodeState<float>>);
+
+}  // namespace pdem

@@ -1,0 +1,28 @@
+#pragma once
+/// pdem: coupled bond-based peridynamics and DEM for fracture of
+/// cohesive-frictional geomaterials. The only include a user needs.
+
+#include <pdem/version.hpp>
+#include <pdem/errors.hpp>
+#include <pdem/types.hpp>
+#include <pdem/concepts.hpp>
+
+#include <pdem/geometry/shapes.hpp>
+#include <pdem/geometry/polygon.hpp>
+#include <pdem/scene/material.hpp>
+#include <pdem/scene/scene.hpp>
+
+#include <pdem/search/families.hpp>
+#include <pdem/search/cell_list.hpp>
+#include <pdem/search/kdtree.hpp>
+
+#include <pdem/bond/micromodulus.hpp>
+#include <pdem/bond/pmb.hpp>
+#include <pdem/bond/bilinear_softening.hpp>
+
+#include <pdem/integrate/node_state.hpp>
+#include <pdem/integrate/velocity_verlet.hpp>
+
+#include <pdem/contact/no_contact.hpp>
+
+#include <pdem/solver.hpp>

@@ -1,0 +1,136 @@
+#pragma once
+/// A scene: bodies discretised on a cubic lattice, plus pre-cracks.
+
+#include <pdem/errors.hpp>
+#include <pdem/geometry/polygon.hpp>
+#include <pdem/geometry/shapes.hpp>
+#include <pdem/scene/material.hpp>
+#include <pdem/types.hpp>
+
+#include <cmath>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace pdem {
+
+/// One body of a scene: a contiguous range of nodes with one material.
+struct Body {
+  int id = 0;               ///< body id (index in Scene::bodies())
+  std::string name;         ///< user label
+  Material material;        ///< material of every node of the body
+  index_t first = 0;        ///< first node index
+  index_t count = 0;        ///< number of nodes
+  Aabb bounds;              ///< bounding box of the node centres [m]
+};
+
+/// Geometry of a simulation before any physics: node reference positions on
+/// a cell-centred cubic lattice of spacing `h` (MODEL.md 1), the body each
+/// node belongs to, and the pre-crack polygons. Every node owns the volume
+/// h^3. Bodies never share a node: two bodies whose node spheres (diameter h)
+/// would overlap are rejected.
+class Scene {
+public:
+  /// @param h lattice spacing [m]
+  explicit Scene(double h) : m_h(h) { detail::require_positive("Scene.h", h); }
+
+  /// Adds a body made of every lattice node whose centre lies inside `shape`.
+  /// The lattice is anchored at `shape.anchor()`: nodes sit at anchor + (k + 1/2) h.
+  /// @return the body id
+  template <Shape S>
+  int add_body(const S& shape, const Material& material, std::string name = {}) {
+    material.validate();
+    const Aabb b = shape.bounds();
+    const Vec3d a = shape.anchor();
+    int lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = int(std::floor((b.lo[k] - a[k]) / m_h - 0.5));
+      hi[k] = int(std::ceil((b.hi[k] - a[k]) / m_h - 0.5));
+    }
+    Body body;
+    body.id = int(m_bodies.size());
+    body.name = name.empty() ? "body" + std::to_string(body.id) : std::move(name);
+    body.material = material;
+    body.first = index_t(m_x.size());
+    body.bounds = {Vec3d::Constant(1e300), Vec3d::Constant(-1e300)};
+    for (int kz = lo[2]; kz <= hi[2]; ++kz)
+      for (int ky = lo[1]; ky <= hi[1]; ++ky)
+        for (int kx = lo[0]; kx <= hi[0]; ++kx) {
+          const Vec3d p = a + m_h * Vec3d(kx + 0.5, ky + 0.5, kz + 0.5);
+          if (!shape.contains(p)) continue;
+          m_x.push_back(p.x());
+          m_y.push_back(p.y());
+          m_z.push_back(p.z());
+          m_body.push_back(body.id);
+          body.bounds.lo = body.bounds.lo.cwiseMin(p);
+          body.bounds.hi = body.bounds.hi.cwiseMax(p);
+        }
+    body.count = index_t(m_x.size()) - body.first;
+    detail::require(body.count > 0, ("Scene.add_body(" + body.name + ").nodes").c_str(), 0,
+                    "the shape contains no lattice node: the body is empty (shape smaller than h?)");
+    check_overlap(body);
+    m_bodies.push_back(std::move(body));
+    return m_bodies.back().id;
+  }
+
+  /// Adds a pre-crack: every bond whose reference segment crosses `p` is
+  /// broken before the first step (MODEL.md 2.4).
+  void add_precrack(const Polygon& p) { m_cracks.push_back(p); }
+
+  double h() const noexcept { return m_h; }
+  /// Volume owned by every node [m^3].
+  double node_volume() const noexcept { return m_h * m_h * m_h; }
+  std::size_t num_nodes() const noexcept { return m_x.size(); }
+  const std::vector<Body>& bodies() const noexcept { return m_bodies; }
+  const std::vector<Polygon>& precracks() const noexcept { return m_cracks; }
+  /// Reference positions [m], structure of arrays.
+  const std::vector<double>& x() const noexcept { return m_x; }
+  const std::vector<double>& y() const noexcept { return m_y; }
+  const std::vector<double>& z() const noexcept { return m_z; }
+  Vec3d position(std::size_t i) const { return {m_x[i], m_y[i], m_z[i]}; }
+  /// Body id of each node.
+  const std::vector<int>& body_of() const noexcept { return m_body; }
+
+private:
+  // Two nodes of different bodies closer than h would be overlapping
+  // spheres at t = 0: a geometry error, not a contact.
+  void check_overlap(const Body& nb) const {
+    for (const Body& ob : m_bodies) {
+      const Aabb grown{ob.bounds.lo - Vec3d::Constant(m_h), ob.bounds.hi + Vec3d::Constant(m_h)};
+      if (!grown.overlaps(nb.bounds)) continue;
+      std::unordered_map<long long, std::vector<index_t>> cells;
+      auto key = [&](const Vec3d& p) {
+        const Vec3d q = (p - grown.lo) / m_h;
+        return (long long)(std::floor(q.x())) + 100003LL * ((long long)(std::floor(q.y())) + 100003LL * (long long)(std::floor(q.z())));
+      };
+      for (index_t i = ob.first; i < ob.first + ob.count; ++i) cells[key(position(i))].push_back(i);
+      const double tol = m_h * (1.0 - 1e-9);
+      for (index_t i = nb.first; i < nb.first + nb.count; ++i) {
+        const Vec3d p = position(i);
+        if (!grown.contains(p)) continue;
+        const Vec3d q = (p - grown.lo) / m_h;
+        const long long cx = (long long)std::floor(q.x()), cy = (long long)std::floor(q.y()), cz = (long long)std::floor(q.z());
+        for (long long dz = -1; dz <= 1; ++dz)
+          for (long long dy = -1; dy <= 1; ++dy)
+            for (long long dx = -1; dx <= 1; ++dx) {
+              auto it = cells.find((cx + dx) + 100003LL * ((cy + dy) + 100003LL * (cz + dz)));
+              if (it == cells.end()) continue;
+              for (index_t j : it->second)
+                if ((position(j) - p).norm() < tol)
+                  throw InvalidArgument("Scene.add_body(" + nb.name + ")", "overlaps body '" + ob.name + "'",
+                                        "node spheres at distance " + detail::to_text((position(j) - p).norm()) +
+                                            " m < h = " + detail::to_text(m_h) +
+                                            " m; bodies must not overlap (move them apart by at least h)");
+            }
+      }
+    }
+  }
+
+  double m_h;
+  std::vector<double> m_x, m_y, m_z;
+  std::vector<int> m_body;
+  std::vector<Body> m_bodies;
+  std::vector<Polygon> m_cracks;
+};
+
+}  // namespace pdem

@@ -1,0 +1,604 @@
+#pragma once
+/// The compile-time PD(-DEM) solver: one bond law, one contact law, one
+/// neighbour search and one integrator combined into one type.
+
+#include <pdem/bond/micromodulus.hpp>
+#include <pdem/concepts.hpp>
+#include <pdem/contact/no_contact.hpp>
+#include <pdem/errors.hpp>
+#include <pdem/integrate/node_state.hpp>
+#include <pdem/integrate/velocity_verlet.hpp>
+#include <pdem/scene/scene.hpp>
+#include <pdem/search/cell_list.hpp>
+#include <pdem/search/families.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <span>
+#include <sstream>
+#include <type_traits>
+#include <vector>
+
+namespace pdem {
+
+/// A set of nodes (local indices, ascending), for boundary conditions,
+/// reactions and outputs.
+struct NodeSet {
+  std::vector<index_t> nodes;
+  std::size_t size() const noexcept { return nodes.size(); }
+  bool empty() const noexcept { return nodes.empty(); }
+};
+
+/// Run-time options of a solver.
+struct SolverConfig {
+  double m_ratio = 3.0;             ///< horizon delta = m_ratio h [-]
+  bool partial_volume = false;      ///< PA-HHB partial-volume bond weights (MODEL.md 4a)
+  bool surface_correction = false;  ///< volume-method surface correction (MODEL.md 4a)
+  double dt = 0.0;                  ///< time step [s]; 0 = dt_safety times the stable estimate
+  double dt_safety = 0.8;           ///< safety factor used when dt = 0 [-]
+  bool strict_dt = false;           ///< throw instead of warning when dt exceeds the stable estimate
+  Vec3d gravity = Vec3d::Zero();    ///< gravitational acceleration [m/s^2]
+  /// Watchdog speed limit [m/s]: a node faster than this stops the run as
+  /// unstable. 0 = h / (2 dt) (a node crossing half a spacing per step).
+  double max_speed = 0.0;
+  bool quiet = false;               ///< no warnings on std::clog
+};
+
+/// Global diagnostics of the current state.
+struct Diagnostics {
+  long long step = 0;          ///< steps taken
+  double time = 0.0;           ///< simulated time [s]
+  double kinetic = 0.0;        ///< translational kinetic energy [J]
+  double elastic = 0.0;        ///< recoverable bond energy [J]
+  long long broken_bonds = 0;  ///< broken directed bonds
+  long long bonds = 0;         ///< all directed bonds
+};
+
+/// Bond-based peridynamics (MODEL.md 2) on a Scene, advanced by explicit
+/// time integration, optionally coupled to DEM contact (MODEL.md 3).
+///
+/// @tparam Law     bond force law (pdem::BondLaw): Pmb, BilinearSoftening
+/// @tparam Contact contact law; NoContact compiles the contact stage out
+/// @tparam Search  neighbour search (pdem::NeighborSearch) for the families
+/// @tparam Integ   time integrator (pdem::Integrator)
+///
+/// The scalar type (float or double) of every state array is the bond
+/// law's `scalar_type`. Every node loop runs under OpenMP and writes only to
+/// its own node, so results are bitwise identical for any thread count.
+template <BondLaw Law, class Contact = NoContact, NeighborSearch Search = CellListSearch,
+          class Integ = VelocityVerlet>
+  requires Integrator<Integ, NodeState<typename Law::scalar_type>>
+class Solver {
+public:
+  using scalar_type = typename Law::scalar_type;
+  using T = scalar_type;
+  using law_type = Law;
+  using history_type = typename Law::history_type;
+  using state_type = NodeState<T>;
+
+  /// One law for every body.
+  Solver(const Scene& scene, const Law& law, const SolverConfig& cfg = {}, Search search = {}, Integ integ = {})
+      : Solver(scene, std::vector<Law>(scene.bodies().size(), law), cfg, std::move(search), std::move(integ)) {}
+
+  /// One law per body (`laws[b]` for body id b).
+  Solver(const Scene& scene, std::vector<Law> laws, const SolverConfig& cfg = {}, Search search = {},
+         Integ integ = {})
+      : m_cfg(cfg), m_bodies(scene.bodies()), m_laws(std::move(laws)), m_search(std::move(search)),
+        m_integ(std::move(integ)), m_h(scene.h()),
+        m_horizon(scene.h(), cfg.m_ratio, cfg.partial_volume) {
+    detail::require(scene.num_nodes() > 0, "Scene.num_nodes()", 0, "the scene is empty: add a body first");
+    detail::require(m_laws.size() == m_bodies.size(), "laws.size()", m_laws.size(),
+                    "need one bond law per body");
+    detail::require(scene.num_nodes() < std::size_t(std::numeric_limits<index_t>::max()), "Scene.num_nodes()",
+                    scene.num_nodes(), "too many nodes for 32-bit indices");
+    for (std::size_t b = 0; b < m_laws.size(); ++b) {
+      const double d = m_horizon.delta();
+      detail::require(std::abs(m_laws[b].horizon() - d) <= 1e-9 * d, "bond law horizon",
+                      detail::to_text(m_laws[b].horizon()) + " m for body '" + m_bodies[b].name + "'",
+                      ("the law was calibrated for another horizon than the solver's m_ratio * h = " +
+                       detail::to_text(d) + " m")
+                          .c_str());
+    }
+    detail::require(std::isfinite(cfg.dt) && cfg.dt >= 0.0, "SolverConfig.dt", cfg.dt, "must be >= 0 (0 = automatic)");
+    detail::require(std::isfinite(cfg.dt_safety) && cfg.dt_safety > 0.0 && cfg.dt_safety <= 1.0,
+                    "SolverConfig.dt_safety", cfg.dt_safety, "must lie in (0, 1]");
+    detail::require(std::isfinite(cfg.max_speed) && cfg.max_speed >= 0.0, "SolverConfig.max_speed", cfg.max_speed,
+                    "must be >= 0 (0 = automatic)");
+    init_state(scene);
+    build_bonds(scene);
+    set_time_step(cfg.dt);
+  }
+
+  // ---------------------------------------------------------------- stepping
+
+  /// Advances one time step.
+  void step() {
+    if (m_forces_stale) compute_forces();
+    m_integ.before_force(m_state, T(m_dt));
+    compute_forces();
+    m_integ.after_force(m_state, T(m_dt));
+    ++m_step;
+    m_time += m_dt;
+    watchdog();
+  }
+
+  /// Advances `n` steps.
+  void run(long long n) {
+    for (long long k = 0; k < n; ++k) step();
+  }
+
+  /// Evaluates the forces of the current configuration into `state().f`
+  /// (bond forces, then contact). Called by step(); public for tests.
+  void compute_forces() {
+    m_forces_stale = false;
+    if (m_cfg.partial_volume) {
+      if (m_cfg.surface_correction) bond_forces<true, true>(); else bond_forces<true, false>();
+    } else {
+      if (m_cfg.surface_correction) bond_forces<false, true>(); else bond_forces<false, false>();
+    }
+    // Contact stage: compiled out for NoContact.
+    if constexpr (Contact::enabled) {
+      static_assert(Contact::enabled, "contact engine not yet available");
+    }
+  }
+
+  // ------------------------------------------------------ time step control
+
+  /// Silling & Askari (2005) stable time step of the bond forces:
+  /// min_i sqrt(2 rho_i / sum_j V_j c_ij / |xi_ij|) [s].
+  double stable_dt() const noexcept { return m_dt_crit; }
+  /// Node that limits stable_dt() (local index).
+  index_t stable_dt_node() const noexcept { return m_dt_crit_node; }
+  /// Time step in use [s].
+  double dt() const noexcept { return m_dt; }
+  /// Sets the time step [s] (0 = dt_safety * stable_dt()); warns (or throws
+  /// with strict_dt) when it exceeds the stable estimate.
+  void set_time_step(double dt) {
+    detail::require(std::isfinite(dt) && dt >= 0.0, "dt", dt, "must be finite and >= 0 (0 = automatic)");
+    if (dt == 0.0) dt = m_cfg.dt_safety * m_dt_crit;
+    if (dt > m_dt_crit) {
+      std::ostringstream os;
+      os << "pdem: dt = " << dt << " s is above the stable estimate " << m_dt_crit << " s (ratio "
+         << dt / m_dt_crit << ", limited by node " << m_state.gid[std::size_t(m_dt_crit_node)]
+         << "); explicit integration will probably diverge";
+      if (m_cfg.strict_dt) throw InvalidArgument("dt", detail::to_text(dt), os.str());
+      if (!m_cfg.quiet) std::clog << os.str() << "\n";
+    }
+    m_dt = dt;
+    m_max_speed = m_cfg.max_speed > 0.0 ? m_cfg.max_speed : 0.5 * m_h / m_dt;
+  }
+
+  // ------------------------------------------------- boundary conditions
+
+  /// Nodes whose reference position (and body id) satisfy `pred(X)` or
+  /// `pred(X, body)`.
+  template <class Pred>
+  NodeSet select(Pred&& pred) const {
+    NodeSet s;
+    for (std::size_t i = 0; i < m_state.size(); ++i) {
+      const Vec3d X = m_state.X.get(i);
+      bool in;
+      if constexpr (std::is_invocable_r_v<bool, Pred, const Vec3d&, int>) in = pred(X, m_state.body[i]);
+      else in = pred(X);
+      if (in) s.nodes.push_back(index_t(i));
+    }
+    return s;
+  }
+  /// All nodes of one body.
+  NodeSet body_nodes(int body) const {
+    return select([body](const Vec3d&, int b) { return b == body; });
+  }
+
+  /// Prescribes the velocity [m/s] of the dofs `mask` of every node in `set`
+  /// (the displacement then follows v t).
+  void prescribe_velocity(const NodeSet& set, const Vec3d& v, std::uint8_t mask = dof_all) {
+    detail::require(!set.empty(), "prescribe_velocity(set)", 0, "the node set is empty");
+    detail::require(v.allFinite(), "prescribed velocity", v.norm(), "must be finite");
+    for (index_t i : set.nodes) {
+      m_state.fix[i] |= mask;
+      for (int c = 0; c < 3; ++c)
+        if (mask & (1u << c)) {
+          m_state.v_fix[c][i] = T(v[c]);
+          m_state.v[c][i] = T(v[c]);
+        }
+    }
+  }
+  /// Prescribes the displacement [m] of the dofs `mask` of every node in
+  /// `set`: the nodes are moved there now and held (zero velocity).
+  void prescribe_displacement(const NodeSet& set, const Vec3d& u, std::uint8_t mask = dof_all) {
+    detail::require(u.allFinite(), "prescribed displacement", u.norm(), "must be finite");
+    prescribe_velocity(set, Vec3d::Zero(), mask);
+    for (index_t i : set.nodes)
+      for (int c = 0; c < 3; ++c)
+        if (mask & (1u << c)) m_state.u[c][i] = T(u[c]);
+    m_forces_stale = true;
+  }
+  /// Releases every prescribed dof of `set`.
+  void release(const NodeSet& set) {
+    for (index_t i : set.nodes) m_state.fix[i] = 0;
+  }
+
+  /// Sets the velocity of every node to `v(X)` [m/s] (initial conditions).
+  template <class F>
+  void set_velocity(F&& v) {
+    for (std::size_t i = 0; i < m_state.size(); ++i) m_state.v.set(i, v(m_state.X.get(i)));
+  }
+  /// Sets the displacement of every node to `u(X)` [m].
+  template <class F>
+  void set_displacement(F&& u) {
+    for (std::size_t i = 0; i < m_state.size(); ++i) m_state.u.set(i, u(m_state.X.get(i)));
+    m_forces_stale = true;
+  }
+
+  /// Sum of the forces [N] on the nodes of `set` (bond + contact): with the
+  /// set's dofs prescribed, minus this is the reaction the support provides.
+  Vec3d total_force(const NodeSet& set) const {
+    Vec3d r = Vec3d::Zero();
+    for (index_t i : set.nodes) r += m_state.f.get(std::size_t(i));
+    return r;
+  }
+
+  // ----------------------------------------------------------- observables
+
+  /// Local damage phi_i = 1 - sum_j mu_ij V_j / sum_j V_j (MODEL.md 2.3).
+  std::vector<T> damage() const {
+    const std::size_t n = m_state.size();
+    std::vector<T> phi(n, T(0));
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      double all = 0.0, intact = 0.0;
+      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) {
+        const double vj = double(m_state.volume[std::size_t(m_fam.neighbors[std::size_t(k)])]);
+        all += vj;
+        if (!Law::is_broken(m_hist[std::size_t(k)])) intact += vj;
+      }
+      phi[i] = all > 0.0 ? T(1.0 - intact / all) : T(0);
+    }
+    return phi;
+  }
+
+  /// Node stress approximation sigma_i = 1/2 sum_j f_ij (x) xi_ij V_j [Pa]
+  /// (MODEL.md 2.3), as 6 components xx, yy, zz, xy, yz, xz.
+  std::array<std::vector<T>, 6> stress() const {
+    const std::size_t n = m_state.size();
+    std::array<std::vector<T>, 6> sig;
+    for (auto& s : sig) s.assign(n, T(0));
+    auto body = [&](auto pv, auto sc) {
+#pragma omp parallel for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) {
+        double a[6] = {0, 0, 0, 0, 0, 0};
+        for_each_bond<decltype(pv)::value, decltype(sc)::value>(i, [&](std::size_t k, index_t j, const T e[3],
+                                                                          const T d[3], T l0, T l, T w) {
+          const T fd = m_laws[std::size_t(m_state.body[i])].force((l - l0) / l0, m_hist[k]) * w / l;
+          (void)j;
+          a[0] += double(fd * d[0] * e[0]);
+          a[1] += double(fd * d[1] * e[1]);
+          a[2] += double(fd * d[2] * e[2]);
+          a[3] += double(fd * d[0] * e[1]);
+          a[4] += double(fd * d[1] * e[2]);
+          a[5] += double(fd * d[0] * e[2]);
+        });
+        for (int c = 0; c < 6; ++c) sig[std::size_t(c)][i] = T(0.5 * a[c]);
+      }
+    };
+    dispatch(body);
+    return sig;
+  }
+
+  /// Global diagnostics: energies and bond counts of the current state.
+  Diagnostics diagnostics() const {
+    Diagnostics d;
+    d.step = m_step;
+    d.time = m_time;
+    const std::size_t n = m_state.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double vx = m_state.v.x[i], vy = m_state.v.y[i], vz = m_state.v.z[i];
+      d.kinetic += 0.5 * double(m_state.mass[i]) * (vx * vx + vy * vy + vz * vz);
+    }
+    d.elastic = elastic_energy();
+    d.bonds = (long long)m_fam.num_bonds();
+    long long broken = 0;
+#pragma omp parallel for reduction(+ : broken) schedule(static)
+    for (std::size_t k = 0; k < m_hist.size(); ++k) broken += Law::is_broken(m_hist[k]) ? 1 : 0;
+    d.broken_bonds = broken;
+    return d;
+  }
+
+  /// Recoverable bond energy W = 1/2 sum_i sum_j w(s) |xi| V_i V_j [J].
+  double elastic_energy() const {
+    const std::size_t n = m_state.size();
+    std::vector<double> wi(n, 0.0);
+    auto body = [&](auto pv, auto sc) {
+#pragma omp parallel for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) {
+        double a = 0.0;
+        for_each_bond<decltype(pv)::value, decltype(sc)::value>(
+            i, [&](std::size_t k, index_t, const T*, const T*, T l0, T l, T w) {
+              a += double(m_laws[std::size_t(m_state.body[i])].energy((l - l0) / l0, m_hist[k])) * double(l0) *
+                   double(w);
+            });
+        wi[i] = 0.5 * a * double(m_state.volume[i]);
+      }
+    };
+    dispatch(body);
+    double e = 0.0;
+    for (double w : wi) e += w;  // serial sum: independent of the thread count
+    return e;
+  }
+
+  // --------------------------------------------------------------- access
+
+  const state_type& state() const noexcept { return m_state; }
+  /// Mutable state (initial conditions, tests): forces are re-evaluated
+  /// before the next step. Changing X does not rebuild the families.
+  state_type& state() noexcept {
+    m_forces_stale = true;
+    return m_state;
+  }
+  const Families& families() const noexcept { return m_fam; }
+  const std::vector<history_type>& bond_history() const noexcept { return m_hist; }
+  std::vector<history_type>& bond_history() noexcept { return m_hist; }
+  /// Intact bonds of each node after the last force evaluation.
+  const std::vector<index_t>& intact_bonds() const noexcept { return m_intact; }
+  const std::vector<Body>& bodies() const noexcept { return m_bodies; }
+  const std::vector<Law>& laws() const noexcept { return m_laws; }
+  const SolverConfig& config() const noexcept { return m_cfg; }
+  const Horizon& horizon() const noexcept { return m_horizon; }
+  double h() const noexcept { return m_h; }
+  std::size_t num_nodes() const noexcept { return m_state.size(); }
+  std::size_t num_bonds() const noexcept { return m_fam.num_bonds(); }
+  long long step_count() const noexcept { return m_step; }
+  double time() const noexcept { return m_time; }
+  /// Restores the clock (checkpoint restart).
+  void set_clock(long long step, double time) {
+    m_step = step;
+    m_time = time;
+  }
+  /// Bytes of bond storage per directed bond (neighbour index + history,
+  /// plus the row offsets amortised).
+  double bond_bytes_per_bond() const noexcept {
+    return double(sizeof(index_t) + sizeof(history_type)) +
+           double(sizeof(offset_t) * m_fam.offsets.size()) / double(std::max<std::size_t>(1, m_fam.num_bonds()));
+  }
+
+private:
+  // ----------------------------------------------------------- set-up
+
+  void init_state(const Scene& scene) {
+    const std::size_t n = scene.num_nodes();
+    m_state.resize(n);
+    const double V = scene.node_volume();
+    for (std::size_t i = 0; i < n; ++i) {
+      const int b = scene.body_of()[i];
+      m_state.X.set(i, scene.position(i));
+      m_state.volume[i] = T(V);
+      m_state.mass[i] = T(V * m_bodies[std::size_t(b)].material.rho);
+      m_state.inv_mass[i] = T(1.0 / (V * m_bodies[std::size_t(b)].material.rho));
+      m_state.body[i] = b;
+      m_state.gid[i] = gid_t(i);
+    }
+    detail::require(m_cfg.gravity.allFinite(), "SolverConfig.gravity", m_cfg.gravity.norm(), "must be finite");
+    for (int c = 0; c < 3; ++c) m_state.gravity[c] = T(m_cfg.gravity[c]);
+    m_intact.assign(n, 0);
+  }
+
+  void build_bonds(const Scene& scene) {
+    const PointSet pts{scene.x(), scene.y(), scene.z(), scene.body_of()};
+    m_fam = m_search.build(pts, m_horizon.delta());
+    m_hist.assign(m_fam.num_bonds(), Law::intact_history());
+    const std::size_t n = m_state.size();
+    // Family volumes (surface correction, MODEL.md 4a) over the initial family.
+    m_family_volume.assign(n, T(0));
+    for (std::size_t i = 0; i < n; ++i) {
+      double vh = 0.0;
+      for (index_t j : m_fam.row(i)) vh += double(m_state.volume[std::size_t(j)]) * m_horizon.weight(ref_length(i, j));
+      m_family_volume[i] = T(vh);
+    }
+    double vb = 0.0;
+    m_horizon.for_each_interior_bond([&](double, double, double, double beta) { vb += beta; });
+    m_bulk_volume = T(vb * scene.node_volume());
+    apply_precracks(scene);
+    // Stable time step (Silling & Askari 2005), with the bond weights in use.
+    m_dt_crit = std::numeric_limits<double>::infinity();
+    m_dt_crit_node = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double k = 0.0;
+      const double c = double(m_laws[std::size_t(m_state.body[i])].max_stiffness());
+      for (index_t j : m_fam.row(i)) {
+        const double l = ref_length(i, j);
+        k += double(m_state.volume[std::size_t(j)]) * c * m_horizon.weight(l) * surface_factor(i, std::size_t(j)) / l;
+      }
+      if (k <= 0.0) continue;  // a node without bonds has no bond limit
+      const double dt = std::sqrt(2.0 * m_bodies[std::size_t(m_state.body[i])].material.rho / k);
+      if (dt < m_dt_crit) {
+        m_dt_crit = dt;
+        m_dt_crit_node = index_t(i);
+      }
+    }
+    if (!std::isfinite(m_dt_crit)) m_dt_crit = 1.0;  // no bonds at all: only contact limits dt
+    compute_forces();
+  }
+
+  double ref_length(std::size_t i, index_t j) const {
+    const double dx = double(m_state.X.x[std::size_t(j)]) - double(m_state.X.x[i]);
+    const double dy = double(m_state.X.y[std::size_t(j)]) - double(m_state.X.y[i]);
+    const double dz = double(m_state.X.z[std::size_t(j)]) - double(m_state.X.z[i]);
+    return std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+
+  double surface_factor(std::size_t i, std::size_t j) const {
+    if (!m_cfg.surface_correction) return 1.0;
+    return 2.0 * double(m_bulk_volume) / (double(m_family_volume[i]) + double(m_family_volume[j]));
+  }
+
+  // Every bond whose reference segment crosses a pre-crack polygon is
+  // broken, both directions at once so the pair stays consistent.
+  void apply_precracks(const Scene& scene) {
+    const double d = m_horizon.delta();
+    for (const Polygon& p : scene.precracks()) {
+      const Vec3d lo = p.box().first - Vec3d::Constant(d), hi = p.box().second + Vec3d::Constant(d);
+      for (std::size_t i = 0; i < m_state.size(); ++i) {
+        const Vec3d Xi = scene.position(i);
+        if (!Aabb{lo, hi}.contains(Xi)) continue;
+        for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) {
+          const index_t j = m_fam.neighbors[std::size_t(k)];
+          if (std::size_t(j) < i) continue;
+          if (!p.crosses(Xi, scene.position(std::size_t(j)))) continue;
+          m_hist[std::size_t(k)] = Law::broken_history();
+          const auto row = m_fam.row(std::size_t(j));
+          const auto it = std::lower_bound(row.begin(), row.end(), index_t(i));
+          m_hist[std::size_t(m_fam.offsets[std::size_t(j)] + (it - row.begin()))] = Law::broken_history();
+        }
+      }
+    }
+  }
+
+  // ----------------------------------------------------------- bond loop
+
+  template <class F>
+  void dispatch(F&& f) const {
+    using tt = std::true_type;
+    using ff = std::false_type;
+    if (m_cfg.partial_volume) {
+      if (m_cfg.surface_correction) f(tt{}, tt{}); else f(tt{}, ff{});
+    } else {
+      if (m_cfg.surface_correction) f(ff{}, tt{}); else f(ff{}, ff{});
+    }
+  }
+
+  // Bond weight V_j beta(|xi|) (2 V_bulk / (V_H,i + V_H,j)).
+  template <bool PV, bool SC>
+  T bond_weight(std::size_t i, index_t j, T l0) const {
+    T w = m_state.volume[std::size_t(j)];
+    if constexpr (PV) {
+      const T d = T(m_horizon.delta()), hh = T(m_h);
+      w *= std::clamp((d + T(0.5) * hh - l0) / hh, T(0), T(1));
+    }
+    if constexpr (SC) w *= T(2) * m_bulk_volume / (m_family_volume[i] + m_family_volume[std::size_t(j)]);
+    return w;
+  }
+
+  // Calls f(k, j, xi, eta+xi, |xi|, |eta+xi|, weight) for each bond of i.
+  // The deformed bond is xi + (u_j - u_i): computed from displacements so
+  // that float keeps the stretch accurate far from the origin (MODEL.md 4).
+  template <bool PV, bool SC, class F>
+  void for_each_bond(std::size_t i, F&& f) const {
+    const T Xi = m_state.X.x[i], Yi = m_state.X.y[i], Zi = m_state.X.z[i];
+    const T ui = m_state.u.x[i], vi = m_state.u.y[i], wi = m_state.u.z[i];
+    for (offset_t kk = m_fam.offsets[i]; kk < m_fam.offsets[i + 1]; ++kk) {
+      const std::size_t k = std::size_t(kk);
+      const index_t j = m_fam.neighbors[k];
+      const T e[3] = {m_state.X.x[std::size_t(j)] - Xi, m_state.X.y[std::size_t(j)] - Yi,
+                      m_state.X.z[std::size_t(j)] - Zi};
+      const T d[3] = {e[0] + (m_state.u.x[std::size_t(j)] - ui), e[1] + (m_state.u.y[std::size_t(j)] - vi),
+                      e[2] + (m_state.u.z[std::size_t(j)] - wi)};
+      const T l0 = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+      const T l = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      f(k, j, e, d, l0, l, bond_weight<PV, SC>(i, j, l0));
+    }
+  }
+
+  // The hot loop: force on node i = V_i sum_j f(s_ij) M_ij V_j (paper eq. 1).
+  template <bool PV, bool SC>
+  void bond_forces() {
+    const std::size_t n = m_state.size();
+    const offset_t* __restrict off = m_fam.offsets.data();
+    const index_t* __restrict nbr = m_fam.neighbors.data();
+    history_type* __restrict hist = m_hist.data();
+    const T* __restrict X = m_state.X.x.data();
+    const T* __restrict Y = m_state.X.y.data();
+    const T* __restrict Z = m_state.X.z.data();
+    const T* __restrict ux = m_state.u.x.data();
+    const T* __restrict uy = m_state.u.y.data();
+    const T* __restrict uz = m_state.u.z.data();
+    const T* __restrict vol = m_state.volume.data();
+    const int* __restrict body = m_state.body.data();
+    T* __restrict fx = m_state.f.x.data();
+    T* __restrict fy = m_state.f.y.data();
+    T* __restrict fz = m_state.f.z.data();
+    index_t* __restrict intact = m_intact.data();
+    const Law* laws = m_laws.data();
+#pragma omp parallel for schedule(dynamic, 512)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Law law = laws[body[i]];
+      const T Xi = X[i], Yi = Y[i], Zi = Z[i], uxi = ux[i], uyi = uy[i], uzi = uz[i];
+      T ax = T(0), ay = T(0), az = T(0);
+      index_t ni = 0;
+      for (offset_t k = off[i]; k < off[i + 1]; ++k) {
+        const index_t j = nbr[k];
+        const T ex = X[j] - Xi, ey = Y[j] - Yi, ez = Z[j] - Zi;
+        const T dx = ex + (ux[j] - uxi), dy = ey + (uy[j] - uyi), dz = ez + (uz[j] - uzi);
+        const T l0 = std::sqrt(ex * ex + ey * ey + ez * ez);
+        const T l = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const T fd = law.update((l - l0) / l0, hist[k]);
+        T w;
+        if constexpr (PV || SC) w = bond_weight<PV, SC>(i, j, l0);
+        else w = vol[j];
+        const T c = fd * w / l;
+        ax += c * dx;
+        ay += c * dy;
+        az += c * dz;
+        ni += Law::is_broken(hist[k]) ? 0 : 1;
+      }
+      fx[i] = ax * vol[i];
+      fy[i] = ay * vol[i];
+      fz[i] = az * vol[i];
+      intact[i] = ni;
+    }
+  }
+
+  // ----------------------------------------------------------- watchdog
+
+  // Stops the run when a node's velocity or displacement is non-finite or a
+  // node moves faster than max_speed: explicit integration has diverged.
+  void watchdog() const {
+    const std::size_t n = m_state.size();
+    const T vmax2 = T(m_max_speed * m_max_speed);
+    int bad = 0;
+#pragma omp parallel for reduction(| : bad) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const T v2 = m_state.v.x[i] * m_state.v.x[i] + m_state.v.y[i] * m_state.v.y[i] + m_state.v.z[i] * m_state.v.z[i];
+      const T u = m_state.u.x[i] + m_state.u.y[i] + m_state.u.z[i];
+      bad |= (!(v2 <= vmax2) || !std::isfinite(u)) ? 1 : 0;
+    }
+    if (!bad) return;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3d v = m_state.v.get(i), u = m_state.u.get(i);
+      const bool finite = v.allFinite() && u.allFinite();
+      if (finite && v.squaredNorm() <= m_max_speed * m_max_speed) continue;
+      std::ostringstream os;
+      os << "pdem: run stopped at step " << m_step << " (t = " << m_time << " s): node " << m_state.gid[i]
+         << " of body '" << m_bodies[std::size_t(m_state.body[i])].name << "' at X = (" << m_state.X.get(i).transpose()
+         << ") m has " << (finite ? "speed " + detail::to_text(v.norm()) + " m/s above the watchdog limit " +
+                                        detail::to_text(m_max_speed) + " m/s"
+                                  : std::string("a non-finite velocity or displacement"))
+         << "; dt = " << m_dt << " s, stable estimate " << m_dt_crit << " s (ratio " << m_dt / m_dt_crit
+         << "). Reduce dt or check the loading.";
+      throw NonFiniteError(m_step, m_state.gid[i], os.str());
+    }
+  }
+
+  SolverConfig m_cfg;
+  std::vector<Body> m_bodies;
+  std::vector<Law> m_laws;
+  Search m_search;
+  Integ m_integ;
+  double m_h;
+  Horizon m_horizon;
+  state_type m_state;
+  Families m_fam;
+  std::vector<history_type> m_hist;
+  std::vector<index_t> m_intact;
+  std::vector<T> m_family_volume;
+  T m_bulk_volume = T(0);
+  double m_dt = 0.0, m_dt_crit = 0.0, m_max_speed = 0.0;
+  index_t m_dt_crit_node = 0;
+  long long m_step = 0;
+  double m_time = 0.0;
+  bool m_forces_stale = true;
+};
+
+}  // namespace pdem
