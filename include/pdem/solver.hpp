@@ -352,6 +352,10 @@ public:
   std::size_t num_bonds() const noexcept { return m_fam.num_bonds(); }
   long long step_count() const noexcept { return m_step; }
   double time() const noexcept { return m_time; }
+  /// Declares the forces in `state().f` to belong to the current state
+  /// (checkpoint restart: the saved forces are reused, not re-evaluated,
+  /// so a resumed run is bitwise identical to an uninterrupted one).
+  void mark_forces_current() noexcept { m_forces_stale = false; }
   /// Restores the clock (checkpoint restart).
   void set_clock(long long step, double time) {
     m_step = step;
