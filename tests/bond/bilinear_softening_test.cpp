@@ -1,0 +1,163 @@
+// Bilinear softening bond law (MODEL.md 2.2): the force-stretch envelope
+// against its closed form, secant unloading, irreversibility, intact
+// compression, breakage beyond sc, and the calibration from the paper's
+// material values.
+#include <pdem/pdem.hpp>
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace {
+
+// Closed-form envelope of MODEL.md 2.2, written independently of the law.
+double envelope(double c, double s1, double sc, double s) {
+  if (s <= s1) return c * s;
+  if (s < sc) return c * s1 * (sc - s) / (sc - s1);
+  return 0.0;
+}
+
+// History is one float per bond: d carries 6e-8 rounding, so f = (1 - d) c s
+// carries up to ~1e-6 of c s1 on the softening branch (s up to 10 s1) even in
+// double; float adds its own epsilon.
+template <class T>
+double tol() {
+  return std::is_same_v<T, float> ? 3e-6 : 1e-6;
+}
+
+constexpr double c0 = 1.0e17, s1 = 0.004, sc = 0.04, delta = 3e-3;
+
+}  // namespace
+
+TEST_CASE_TEMPLATE("BilinearSoftening: monotonic loading follows the closed-form envelope of MODEL.md 2.2", T, float,
+                   double) {
+  const pdem::BilinearSoftening<T> law(c0, s1, sc, delta);
+  double max_rel = 0.0;
+  for (int k = 0; k <= 1000; ++k) {
+    const double s = -0.01 + 0.06 * k / 1000.0;  // compression, linear, softening and broken
+    typename pdem::BilinearSoftening<T>::history_type d = law.intact_history();
+    // Monotonic loading from 0 to s (a single update at s is the same thing:
+    // damage depends on the maximum stretch only).
+    const double f = double(law.update(T(s), d));
+    const double ref = s < 0 ? c0 * s : envelope(c0, s1, sc, s);
+    max_rel = std::max(max_rel, std::abs(f - ref) / (c0 * s1));
+    CHECK(f == doctest::Approx(ref).epsilon(tol<T>()).scale(c0 * s1));
+  }
+  MESSAGE("max |f - f_env| / (c s1) over the envelope: " << max_rel);
+  // Peak of the envelope sits at s1 with c s1.
+  typename pdem::BilinearSoftening<T>::history_type d = 0.0f;
+  CHECK(double(law.update(T(s1), d)) == doctest::Approx(c0 * s1).epsilon(tol<T>()));
+  CHECK(d == 0.0f);
+}
+
+TEST_CASE_TEMPLATE("BilinearSoftening: unloading follows the secant to the origin, reloading retraces it to the "
+                   "previous maximum (irreversible damage)",
+                   T, float, double) {
+  const pdem::BilinearSoftening<T> law(c0, s1, sc, delta);
+  typename pdem::BilinearSoftening<T>::history_type d = law.intact_history();
+  const double smax = 0.5 * (s1 + sc);
+  for (int k = 0; k <= 100; ++k) law.update(T(smax * k / 100.0), d);
+  const double fmax = envelope(c0, s1, sc, smax);
+  // Damage is the closed form sc (s - s1) / (s (sc - s1)).
+  CHECK(double(d) == doctest::Approx(sc * (smax - s1) / (smax * (sc - s1))).epsilon(1e-6));
+  const double secant = fmax / smax;  // the secant stiffness (1 - d) c
+  // Unload to zero and into compression, then reload to smax: on the secant
+  // in tension, intact in compression, and the damage does not change.
+  const float d_after_load = d;
+  for (int k = 100; k >= -100; --k) {
+    const double s = smax * k / 100.0;
+    const double f = double(law.update(T(s), d));
+    const double ref = s < 0 ? c0 * s : secant * s;
+    CHECK(f == doctest::Approx(ref).epsilon(tol<T>()).scale(c0 * s1));
+  }
+  for (int k = -100; k <= 100; ++k) {
+    const double s = smax * k / 100.0;
+    const double f = double(law.update(T(s), d));
+    const double ref = s < 0 ? c0 * s : secant * s;
+    CHECK(f == doctest::Approx(ref).epsilon(tol<T>()).scale(c0 * s1));
+  }
+  CHECK(d == d_after_load);
+  // Loading past the previous maximum rejoins the envelope.
+  const double s2 = smax + 0.25 * (sc - smax);
+  CHECK(double(law.update(T(s2), d)) == doctest::Approx(envelope(c0, s1, sc, s2)).epsilon(tol<T>()).scale(c0 * s1));
+  CHECK(d > d_after_load);
+}
+
+TEST_CASE_TEMPLATE("BilinearSoftening: the energy dissipated by a bond broken slowly is the area under the envelope "
+                   "c s1 sc / 2",
+                   T, float, double) {
+  // Work done on one bond loaded quasi-statically from 0 to beyond sc
+  // (trapezoidal rule on the force the law returns), MODEL.md 2.2: the work to
+  // break a bond per unit length and per V_i V_j is c s1 sc / 2.
+  const pdem::BilinearSoftening<T> law(c0, s1, sc, delta);
+  typename pdem::BilinearSoftening<T>::history_type d = law.intact_history();
+  const int n = 200000;
+  double work = 0.0, fprev = 0.0, sprev = 0.0;
+  for (int k = 1; k <= n; ++k) {
+    const double s = 1.2 * sc * k / n;
+    const double f = double(law.update(T(s), d));
+    work += 0.5 * (f + fprev) * (s - sprev);
+    fprev = f;
+    sprev = s;
+  }
+  CHECK(law.is_broken(d));
+  CHECK(work == doctest::Approx(0.5 * c0 * s1 * sc).epsilon(1e-3));
+}
+
+TEST_CASE_TEMPLATE("BilinearSoftening: compression never softens, d = 1 beyond sc is final", T, float, double) {
+  const pdem::BilinearSoftening<T> law(c0, s1, sc, delta);
+  typename pdem::BilinearSoftening<T>::history_type d = law.intact_history();
+  // Deep compression: intact linear response, no damage.
+  for (double s : {-0.001, -0.01, -0.1, -0.5}) {
+    CHECK(double(law.update(T(s), d)) == doctest::Approx(c0 * s).epsilon(tol<T>()));
+    CHECK(d == 0.0f);
+  }
+  // Damaged bond in compression: still the intact stiffness.
+  law.update(T(0.5 * (s1 + sc)), d);
+  REQUIRE(d > 0.0f);
+  CHECK(double(law.update(T(-0.01), d)) == doctest::Approx(c0 * -0.01).epsilon(tol<T>()));
+  // Beyond sc: broken (d = 1), zero force for ever, in tension and compression.
+  law.update(T(sc * 1.0001), d);
+  CHECK(d == 1.0f);
+  CHECK(law.is_broken(d));
+  for (double s : {2 * sc, sc, 0.5 * s1, 0.0, -0.01}) {
+    CHECK(double(law.update(T(s), d)) == 0.0);
+    CHECK(double(law.energy(T(s), d)) == 0.0);
+    CHECK(d == 1.0f);
+  }
+}
+
+TEST_CASE_TEMPLATE("BilinearSoftening: recoverable energy is the secant energy (1 - d) c s^2 / 2", T, float, double) {
+  const pdem::BilinearSoftening<T> law(c0, s1, sc, delta);
+  typename pdem::BilinearSoftening<T>::history_type d = law.intact_history();
+  CHECK(double(law.energy(T(0.002), d)) == doctest::Approx(0.5 * c0 * 0.002 * 0.002).epsilon(tol<T>()));
+  const double s = 0.02;
+  law.update(T(s), d);
+  const double dd = sc * (s - s1) / (s * (sc - s1));
+  CHECK(double(law.energy(T(s), d)) == doctest::Approx(0.5 * (1 - dd) * c0 * s * s).epsilon(1e-5));
+  CHECK(double(law.energy(T(-s), d)) == doctest::Approx(0.5 * c0 * s * s).epsilon(tol<T>()));
+}
+
+TEST_CASE("BilinearSoftening::from_material reproduces the paper's s1 = 0.004, c = 5.70e17, sc = 0.237") {
+  // Paper values (MODEL.md 2.2): E = 4.5 MPa, sigma_u = 18 kPa, Gf = 12 J/m^2,
+  // h = 7.8125e-4 m, m = 3, continuum micromodulus 12 E / (pi delta^4).
+  const pdem::Horizon hz(7.8125e-4, 3.0);
+  const auto law = pdem::BilinearSoftening<double>::from_material(4.5e6, 18e3, 12.0, hz, pdem::Calibration::continuum);
+  const double d = 3 * 7.8125e-4;
+  CHECK(law.s1 == doctest::Approx(0.004).epsilon(1e-12));
+  CHECK(law.c == doctest::Approx(12 * 4.5e6 / (std::numbers::pi * d * d * d * d)).epsilon(1e-12));
+  CHECK(law.c == doctest::Approx(5.70e17).epsilon(1e-3));
+  CHECK(law.sc == doctest::Approx(0.237).epsilon(2e-3));
+  CHECK(law.horizon() == doctest::Approx(d));
+  // sc = s0_PMB^2 / s1 with s0_PMB the PMB critical stretch for G0 = Gf.
+  const auto pmb = pdem::Pmb<double>::from_material(4.5e6, 12.0, hz, pdem::Calibration::continuum);
+  CHECK(law.sc == doctest::Approx(pmb.s0 * pmb.s0 / law.s1).epsilon(1e-12));
+  MESSAGE("paper values: s1 = " << law.s1 << ", c = " << law.c << " N/m^6, sc = " << law.sc);
+  // The lattice calibration gives a c lower by the 5.6 % lattice excess and a
+  // correspondingly larger sc (same energy per broken bond).
+  const auto lat = pdem::BilinearSoftening<double>::from_material(4.5e6, 18e3, 12.0, hz, pdem::Calibration::lattice);
+  CHECK(lat.s1 == doctest::Approx(0.004));
+  CHECK(law.c / lat.c == doctest::Approx(1.0564).epsilon(1e-3));
+  CHECK(lat.c * lat.sc == doctest::Approx(law.c * law.sc).epsilon(1e-12));
+}
