@@ -1,0 +1,133 @@
+// Checkpoint/restart: a resumed run is bitwise identical to an
+// uninterrupted one (determinism of the state, not a stored answer), and
+// corrupt or mismatched checkpoints are rejected with a reason.
+#include <doctest/doctest.h>
+
+#include <pdem/io/checkpoint.hpp>
+#include <pdem/pdem.hpp>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+namespace {
+
+using Law = pdem::BilinearSoftening<double>;
+using S = pdem::Solver<Law>;
+
+pdem::Scene bar_scene(double h) {
+  pdem::Scene scene(h);
+  scene.add_body(pdem::Box({0, 0, 0}, {0.05, 0.02, 0.02}), pdem::Material{}, "bar");
+  return scene;
+}
+
+// A bar pulled apart from both ends: bonds soften and break during the run,
+// so the bond history is exercised, not only positions.
+template <class Solver>
+void load_bar(Solver& s) {
+  s.prescribe_velocity(s.select([](const pdem::Vec3d& X) { return X.x() < 0.004; }), pdem::Vec3d(-0.5, 0, 0),
+                       pdem::dof_x);
+  s.prescribe_velocity(s.select([](const pdem::Vec3d& X) { return X.x() > 0.046; }), pdem::Vec3d(0.5, 0, 0),
+                       pdem::dof_x);
+}
+
+std::filesystem::path scratch(const char* name) {
+  auto dir = std::filesystem::temp_directory_path() / "pdem_checkpoint_test";
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("checkpoint: resumed run is bitwise identical to the uninterrupted run") {
+  const double h = 0.05 / 16;
+  const auto scene = bar_scene(h);
+  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h));
+  S a(scene, law);
+  load_bar(a);
+  a.run(300);
+  const auto file = scratch("resume.ckpt");
+  pdem::io::save_checkpoint(a, file, "counters");
+  a.run(400);
+  REQUIRE(a.diagnostics().broken_bonds > 0);  // damage happened after the checkpoint
+
+  S b(scene, law);
+  load_bar(b);
+  CHECK(pdem::io::load_checkpoint(b, file) == "counters");
+  CHECK(b.step_count() == 300);
+  b.run(400);
+  CHECK(b.step_count() == a.step_count());
+  CHECK(b.time() == a.time());
+  for (int c = 0; c < 3; ++c) {
+    CHECK(same_bits(a.state().u[c], b.state().u[c]));
+    CHECK(same_bits(a.state().v[c], b.state().v[c]));
+  }
+  CHECK(a.bond_history() == b.bond_history());
+}
+
+TEST_CASE("checkpoint: a corrupt, truncated or foreign checkpoint is rejected with its reason") {
+  const double h = 0.05 / 12;
+  const auto scene = bar_scene(h);
+  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h));
+  S a(scene, law);
+  a.run(10);
+  const auto file = scratch("corrupt.ckpt");
+  pdem::io::save_checkpoint(a, file);
+
+  auto expect = [&](const std::filesystem::path& p, const char* word) {
+    S b(scene, law);
+    try {
+      pdem::io::load_checkpoint(b, p);
+      FAIL("no exception for ", word);
+    } catch (const std::runtime_error& e) {
+      CHECK_MESSAGE(std::string(e.what()).find(word) != std::string::npos, e.what());
+    }
+  };
+
+  SUBCASE("flipped byte") {
+    const auto bad = scratch("flipped.ckpt");
+    std::filesystem::copy_file(file, bad, std::filesystem::copy_options::overwrite_existing);
+    std::FILE* f = std::fopen(bad.string().c_str(), "r+b");
+    REQUIRE(f);
+    std::fseek(f, 200, SEEK_SET);
+    const int c = std::fgetc(f);
+    std::fseek(f, 200, SEEK_SET);
+    std::fputc(c ^ 0x5a, f);
+    std::fclose(f);
+    expect(bad, "corrupt");
+  }
+  SUBCASE("truncated") {
+    const auto bad = scratch("truncated.ckpt");
+    std::filesystem::copy_file(file, bad, std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::resize_file(bad, std::filesystem::file_size(file) / 2);
+    expect(bad, "corrupt");
+  }
+  SUBCASE("not a checkpoint") {
+    const auto bad = scratch("text.ckpt");
+    std::FILE* f = std::fopen(bad.string().c_str(), "w");
+    std::fputs("hello, this is not a checkpoint at all", f);
+    std::fclose(f);
+    expect(bad, "not a pdem checkpoint");
+  }
+  SUBCASE("another scene") {
+    const auto other = bar_scene(0.05 / 13);
+    const auto law13 = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(0.05 / 13));
+    S c(other, law13);
+    const auto f13 = scratch("other.ckpt");
+    pdem::io::save_checkpoint(c, f13);
+    expect(f13, "another scene");
+  }
+  SUBCASE("another precision") {
+    using F = pdem::Solver<pdem::BilinearSoftening<float>>;
+    F c(scene, pdem::BilinearSoftening<float>::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h)));
+    const auto ff = scratch("float.ckpt");
+    pdem::io::save_checkpoint(c, ff);
+    expect(ff, "precision");
+  }
+  SUBCASE("missing file") { expect(scratch("does-not-exist.ckpt"), "cannot open"); }
+}
