@@ -110,6 +110,9 @@ public:
     init_state(scene);
     build_bonds(scene);
     set_time_step(cfg.dt);
+    // Optional integrator capability: integrators that need the model (e.g.
+    // a stiffness estimate for dynamic relaxation) see the solver once.
+    if constexpr (requires { m_integ.prepare(*this); }) m_integ.prepare(*this);
   }
 
   // ---------------------------------------------------------------- stepping
@@ -346,6 +349,8 @@ public:
   const std::vector<Body>& bodies() const noexcept { return m_bodies; }
   const std::vector<Law>& laws() const noexcept { return m_laws; }
   const SolverConfig& config() const noexcept { return m_cfg; }
+  const Integ& integrator() const noexcept { return m_integ; }
+  Integ& integrator() noexcept { return m_integ; }
   const Horizon& horizon() const noexcept { return m_horizon; }
   double h() const noexcept { return m_h; }
   std::size_t num_nodes() const noexcept { return m_state.size(); }
