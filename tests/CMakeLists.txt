@@ -1,0 +1,67 @@
+# Tests: one doctest executable per tests/**/*_test.cpp, discovered by CTest.
+#
+#   tests/bond/pmb_test.cpp   ->  executable bond_pmb_test
+#   tests/solver_test.cpp     ->  executable solver_test
+#
+# Each doctest TEST_CASE becomes one CTest test named "<executable>:<case>"
+# (so `ctest -R bond_pmb_test` runs one file). doctest test suites become
+# CTest labels: put slow cases in the suite "long" to keep them out of the
+# sanitizer run (`ctest -LE '^long$'`):
+#
+#   TEST_CASE("..." * doctest::test_suite("long")) { ... }
+#   TEST_SUITE("long") { TEST_CASE(...) {...} }        // a whole block/file
+#
+# Files are globbed with CONFIGURE_DEPENDS: a new *_test.cpp is picked up by
+# the next build without re-running cmake by hand.
+
+add_library(pdem_doctest_main STATIC doctest_main.cpp)
+target_link_libraries(pdem_doctest_main
+  PUBLIC doctest::doctest
+  PRIVATE pdem_warnings pdem_sanitize)
+target_compile_features(pdem_doctest_main PUBLIC cxx_std_20)
+
+file(GLOB_RECURSE pdem_test_sources
+  CONFIGURE_DEPENDS
+  RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}"
+  "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+# tests/install/ is a separate consumer project, never part of this build.
+list(FILTER pdem_test_sources EXCLUDE REGEX "^install/")
+list(SORT pdem_test_sources)
+
+foreach(pdem_src IN LISTS pdem_test_sources)
+  string(REGEX REPLACE "\\.cpp$" "" pdem_name "${pdem_src}")
+  string(REPLACE "/" "_" pdem_name "${pdem_name}")
+  if(TARGET ${pdem_name})
+    message(FATAL_ERROR
+      "pdem: tests/${pdem_src} would become executable '${pdem_name}', "
+      "but a target of that name already exists. Rename the file.")
+  endif()
+
+  add_executable(${pdem_name} "${pdem_src}")
+  target_link_libraries(${pdem_name} PRIVATE
+    pdem::pdem pdem_doctest_main doctest::doctest pdem_warnings pdem_sanitize)
+  # Tests run in build/tests/ and may write scratch files there.
+  doctest_discover_tests(${pdem_name}
+    TEST_PREFIX "${pdem_name}:"
+    ADD_LABELS 1
+    PROPERTIES TIMEOUT 600)
+endforeach()
+
+list(LENGTH pdem_test_sources pdem_test_count)
+message(STATUS "pdem: ${pdem_test_count} test executable(s) from tests/**/*_test.cpp")
+
+# install_consumer: `cmake --install` this build into a scratch prefix, then
+# configure, build and run tests/install/ against it with find_package(pdem).
+add_test(NAME install_consumer
+  COMMAND "${CMAKE_COMMAND}"
+    "-DPDEM_BINARY_DIR=${PROJECT_BINARY_DIR}"
+    "-DPDEM_CONFIG=$<CONFIG>"
+    "-DPDEM_VERSION=${PROJECT_VERSION}"
+    "-DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install"
+    "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer"
+    "-DCONSUMER_GENERATOR=${CMAKE_GENERATOR}"
+    "-DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+    -P "${PROJECT_SOURCE_DIR}/cmake/pdemInstallConsumerTest.cmake")
+set_tests_properties(install_consumer PROPERTIES
+  TIMEOUT 600
+  LABELS install)
