@@ -1,0 +1,22 @@
+# Benchmarks (PDEM_BUILD_BENCH=ON): every bench/bench_<component>.cpp becomes
+# the executable bench_<component> in build/bench/, linked with Google
+# Benchmark. Each file provides its own main, i.e. ends with BENCHMARK_MAIN().
+# Configure with -DCMAKE_BUILD_TYPE=Release (the default) and, for numbers
+# on this machine only, -DPDEM_NATIVE=ON.
+
+file(GLOB pdem_bench_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
+list(SORT pdem_bench_sources)
+
+foreach(pdem_src IN LISTS pdem_bench_sources)
+  get_filename_component(pdem_name "${pdem_src}" NAME_WLE)
+  if(TARGET ${pdem_name})
+    message(FATAL_ERROR
+      "pdem: bench/${pdem_name}.cpp clashes with an existing target '${pdem_name}'. Rename it.")
+  endif()
+  add_executable(${pdem_name} "${pdem_src}")
+  target_link_libraries(${pdem_name} PRIVATE
+    pdem::pdem benchmark::benchmark pdem_warnings pdem_native)
+endforeach()
+
+list(LENGTH pdem_bench_sources pdem_n)
+message(STATUS "pdem: ${pdem_n} benchmark(s) from bench/bench_*.cpp")

@@ -1,0 +1,41 @@
+# Examples: every examples/<name>.cpp and every examples/<name>/main.cpp
+# (plus the other *.cpp beside it) becomes the executable <name>, built into
+# build/examples/<name>:
+#
+#   examples/dc_test.cpp            ->  build/examples/dc_test
+#   examples/brazilian/main.cpp     ->  build/examples/brazilian
+#
+# Linked with pdem::pdem and the warning flags; -march=native with PDEM_NATIVE.
+
+function(pdem_add_example name)
+  if(TARGET ${name})
+    message(FATAL_ERROR
+      "pdem: example '${name}' (${ARGN}) clashes with an existing target of that name. Rename it.")
+  endif()
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE pdem::pdem pdem_warnings pdem_native)
+  set_target_properties(${name} PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+endfunction()
+
+file(GLOB pdem_example_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+list(SORT pdem_example_files)
+foreach(pdem_src IN LISTS pdem_example_files)
+  get_filename_component(pdem_name "${pdem_src}" NAME_WLE)
+  pdem_add_example(${pdem_name} "${pdem_src}")
+endforeach()
+
+file(GLOB pdem_example_mains CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*/main.cpp")
+list(SORT pdem_example_mains)
+foreach(pdem_main IN LISTS pdem_example_mains)
+  get_filename_component(pdem_dir "${pdem_main}" DIRECTORY)
+  get_filename_component(pdem_name "${pdem_dir}" NAME)
+  file(GLOB pdem_sources CONFIGURE_DEPENDS "${pdem_dir}/*.cpp")
+  list(SORT pdem_sources)
+  pdem_add_example(${pdem_name} ${pdem_sources})
+endforeach()
+
+list(LENGTH pdem_example_files pdem_n_files)
+list(LENGTH pdem_example_mains pdem_n_dirs)
+math(EXPR pdem_n "${pdem_n_files} + ${pdem_n_dirs}")
+message(STATUS "pdem: ${pdem_n} example(s) from examples/")
