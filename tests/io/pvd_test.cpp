@@ -179,6 +179,22 @@ TEST_CASE("PvdSeries: file names with XML special characters survive resume")
     }
 }
 
+TEST_CASE("PvdSeries: a data set at the last entry's time replaces that entry")
+{
+    const TempDir dir("same_time");
+    pdem::io::PvdSeries series(dir.path, "run");
+    touch(dir.path / "a.vtu");
+    touch(dir.path / "final.vtu");
+    series.add(1.0, dir.path / "a.vtu");
+    series.add(2.0, dir.path / "a.vtu");
+    series.add(2.0, dir.path / "final.vtu");
+    REQUIRE(series.entries().size() == 2);
+    CHECK(series.entries()[1].file == "final.vtu");
+    const auto reread = pdem::io::PvdSeries::resume(dir.path, "run", 1e300);
+    REQUIRE(reread.entries().size() == 2);
+    CHECK(reread.entries()[1].file == "final.vtu");
+}
+
 TEST_CASE("PvdSeries: errors name the file and leave the index valid")
 {
     const TempDir dir("errors");
@@ -188,8 +204,8 @@ TEST_CASE("PvdSeries: errors name the file and leave the index valid")
 
     CHECK_THROWS_WITH_AS(series.add(2.0, dir.path / "missing.vtu"), doctest::Contains("missing.vtu"),
                          std::runtime_error);
-    CHECK_THROWS_WITH_AS(series.add(1.0, dir.path / "a.vtu"), doctest::Contains("not after"), std::runtime_error);
-    CHECK_THROWS_WITH_AS(series.add(0.5, dir.path / "a.vtu"), doctest::Contains("0.5"), std::runtime_error);
+    CHECK_THROWS_WITH_AS(series.add(0.5, dir.path / "a.vtu"), doctest::Contains("0.5 is before the last entry's time 1"),
+                         std::runtime_error);
     CHECK_THROWS_AS(series.add(std::numeric_limits<double>::quiet_NaN(), dir.path / "a.vtu"), std::runtime_error);
     CHECK(series.entries().size() == 1);
     CHECK(pdem::io::PvdSeries::resume(dir.path, "run", 1e300).entries().size() == 1);

@@ -75,18 +75,21 @@ public:
     /// Appends the data set `vtu_file` at `time` [s] and rewrites the index.
     /// `vtu_file` is a path as given to `write_vtu` (absolute, or relative to
     /// the working directory); it is stored relative to the .pvd's directory.
+    /// A `time` equal to the last entry's replaces that entry (e.g. a final
+    /// snapshot written at the step of a periodic one): ParaView shows one
+    /// data set per time.
     /// Throws `std::runtime_error` when `vtu_file` does not exist, when `time`
-    /// is not finite or not greater than the last entry's time (ParaView
-    /// needs increasing, distinct times), or when the index cannot be written.
+    /// is not finite or is before the last entry's time, or when the index
+    /// cannot be written; the index is unchanged then.
     void add(double time, const std::filesystem::path& vtu_file)
     {
         if (!std::isfinite(time)) {
             throw std::runtime_error("pdem::io::PvdSeries::add(" + detail::quoted(m_path) + "): time " +
                                      number(time) + " is not finite");
         }
-        if (!m_entries.empty() && !(time > m_entries.back().time)) {
+        if (!m_entries.empty() && time < m_entries.back().time) {
             throw std::runtime_error("pdem::io::PvdSeries::add(" + detail::quoted(m_path) + "): time " +
-                                     number(time) + " is not after the last entry's time " +
+                                     number(time) + " is before the last entry's time " +
                                      number(m_entries.back().time));
         }
         std::error_code ec;
@@ -94,12 +97,16 @@ public:
             throw std::runtime_error("pdem::io::PvdSeries::add(" + detail::quoted(m_path) + "): data set " +
                                      detail::quoted(vtu_file) + " does not exist (write it before adding it)");
         }
+        const std::vector<Entry> before = m_entries;
+        if (!m_entries.empty() && time == m_entries.back().time) {
+            m_entries.pop_back();
+        }
         m_entries.push_back({time, relative_to_directory(vtu_file)});
         try {
             write();
         }
         catch (...) {
-            m_entries.pop_back();
+            m_entries = before;
             throw;
         }
     }
