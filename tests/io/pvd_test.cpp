@@ -51,21 +51,34 @@ void touch(const fs::path& path)
 
 bool have_python3()
 {
-    return std::system("python3 -c \"import xml.etree.ElementTree\" >/dev/null 2>&1") == 0;
+    static const bool found = std::system("python3 -c \"import xml.etree.ElementTree\" >/dev/null 2>&1") == 0;
+    return found;
 }
 
-/// Parses `pvd` with python's ElementTree and checks it lists `count`
-/// DataSets whose files exist relative to the .pvd's directory.
+/// Parses each .pvd with python's ElementTree (one interpreter for all) and
+/// checks it lists the given number of DataSets, with relative names of
+/// files that exist next to it.
+bool python_accepts(const std::vector<std::pair<fs::path, std::size_t>>& expected)
+{
+    std::string command =
+        "python3 -c \"import sys, os, xml.etree.ElementTree as E\n"
+        "for f, n in zip(sys.argv[1::2], sys.argv[2::2]):\n"
+        "    r = E.parse(f).getroot()\n"
+        "    assert r.tag == 'VTKFile' and r.get('type') == 'Collection', f\n"
+        "    d = r.findall('./Collection/DataSet')\n"
+        "    assert len(d) == int(n), (f, len(d))\n"
+        "    assert all(not os.path.isabs(x.get('file')) for x in d), f\n"
+        "    assert all(os.path.isfile(os.path.join(os.path.dirname(f), x.get('file'))) for x in d), f\n"
+        "\"";
+    for (const auto& [file, count] : expected) {
+        command += " '" + file.string() + "' " + std::to_string(count);
+    }
+    return std::system(command.c_str()) == 0;
+}
+
 bool python_accepts(const fs::path& pvd, std::size_t count)
 {
-    const std::string command =
-        "python3 -c \"import sys, os, xml.etree.ElementTree as E; r = E.parse(sys.argv[1]).getroot(); "
-        "assert r.tag == 'VTKFile' and r.get('type') == 'Collection'; d = r.findall('./Collection/DataSet'); "
-        "assert len(d) == int(sys.argv[2]), len(d); "
-        "assert all(os.path.isfile(os.path.join(os.path.dirname(sys.argv[1]), x.get('file'))) for x in d); "
-        "assert all(not os.path.isabs(x.get('file')) for x in d)\" '" +
-        pvd.string() + "' " + std::to_string(count);
-    return std::system(command.c_str()) == 0;
+    return python_accepts({{pvd, count}});
 }
 
 }  // namespace
@@ -81,19 +94,25 @@ TEST_CASE("PvdSeries: the index is a valid collection after construction and aft
     pdem::io::PvdSeries series(out, "run");  // creates out/
     CHECK(series.path() == out / "run.pvd");
     REQUIRE(fs::exists(series.path()));
-    if (python) {
-        CHECK(python_accepts(series.path(), 0));
-    }
+    // Keep a copy of the index as it was after each step, checked by python at the end.
+    std::vector<std::pair<fs::path, std::size_t>> snapshots;
+    auto keep = [&](std::size_t count) {
+        const fs::path copy = out / ("snapshot_" + std::to_string(count) + ".pvd");
+        fs::copy_file(series.path(), copy);
+        snapshots.emplace_back(copy, count);
+    };
+    keep(0);
     for (int k = 0; k < 5; ++k) {
         const fs::path file = out / ("run_" + std::to_string(k) + ".vtu");
         touch(file);
         series.add(0.1 * k, file);
         CHECK_FALSE(fs::exists(out / "run.pvd.tmp"));
-        if (python) {
-            CHECK(python_accepts(series.path(), static_cast<std::size_t>(k + 1)));
-        }
+        keep(static_cast<std::size_t>(k + 1));
         const auto reread = pdem::io::PvdSeries::resume(out, "run", 1e300);
         CHECK(reread.entries().size() == static_cast<std::size_t>(k + 1));
+    }
+    if (python) {
+        CHECK(python_accepts(snapshots));
     }
     CHECK(series.entries().back().file == "run_4.vtu");
     const std::string text = slurp(series.path());

@@ -208,15 +208,14 @@ std::vector<T> finite_values(std::size_t n, unsigned seed)
     return v;
 }
 
-bool python3_can(const std::string& statement)
+bool have_python3()
 {
-    const std::string command = "python3 -c \"" + statement + "\" >/dev/null 2>&1";
-    return std::system(command.c_str()) == 0;
+    return std::system("python3 -c \"import xml.etree.ElementTree\" >/dev/null 2>&1") == 0;
 }
 
 std::string python_with_vtk()
 {
-    for (const std::string python : {"python3", "/usr/bin/python3"}) {
+    for (const std::string python : {"/usr/bin/python3", "python3"}) {
         const std::string command = python + " -c \"import vtk\" >/dev/null 2>&1";
         if (std::system(command.c_str()) == 0) {
             return python;
@@ -397,7 +396,7 @@ TEST_CASE_TEMPLATE("write_vtu ascii: shortest round-trip text reads back exactly
 
 TEST_CASE("write_vtu: the XML is well formed (python3 ElementTree)")
 {
-    if (!python3_can("import xml.etree.ElementTree")) {
+    if (!have_python3()) {
         MESSAGE("python3 not found: XML well-formedness not checked");
         return;
     }
@@ -413,18 +412,19 @@ TEST_CASE("write_vtu: the XML is well formed (python3 ElementTree)")
     const fs::path raw = dir.path / "raw.vtu";
     pdem::io::write_vtu(raw, frame);
 
-    auto parses = [](const fs::path& path, const std::string& check) {
-        const std::string command = "python3 -c \"import sys, xml.etree.ElementTree as E; r = "
-                                    "E.parse(sys.argv[1]).getroot(); " +
-                                    check + "\" '" + path.string() + "'";
-        return std::system(command.c_str()) == 0;
-    };
-    CHECK(parses(ascii, "assert r.find('.//DataArray').get('Name') == 'a<b & \\\"c\\\" \\'d\\'>'"));
     // Raw bytes are not XML text: check the markup before them, closed by hand.
     const std::string header = read_vtu(raw).header;
     const fs::path markup = dir.path / "raw_markup.xml";
     std::ofstream(markup) << header << "</VTKFile>\n";
-    CHECK(parses(markup, "assert len(r.findall('.//DataArray')) == 7"));
+    const fs::path script = dir.path / "check.py";
+    std::ofstream(script) << "import sys, xml.etree.ElementTree as E\n"
+                             "a = E.parse(sys.argv[1]).getroot()\n"
+                             "assert a.find('.//DataArray').get('Name') == 'a<b & \"c\" \\'d\\'>'\n"
+                             "assert len(a.findall('.//DataArray')) == 7\n"
+                             "r = E.parse(sys.argv[2]).getroot()\n"
+                             "assert len(r.findall('.//DataArray')) == 7\n";
+    const std::string command = "python3 '" + script.string() + "' '" + ascii.string() + "' '" + markup.string() + "'";
+    CHECK(std::system(command.c_str()) == 0);
 }
 
 TEST_CASE("write_vtu: VTK's own reader agrees (when python3-vtk is installed)")
@@ -456,27 +456,28 @@ TEST_CASE("write_vtu: VTK's own reader agrees (when python3-vtk is installed)")
     pdem::io::PointData<double> frame;
     frame.set_points(x, y, z).add_scalar("damage", d).add_vector("u", x, y, z).add_int("id", id).add_tensor(
         "stress", sxx, syy, szz, sxy, syz, sxz);
-    for (const auto encoding : {pdem::io::VtuEncoding::raw_binary, pdem::io::VtuEncoding::ascii}) {
-        const fs::path path = dir.path / "frame.vtu";
-        pdem::io::write_vtu(path, frame, encoding);
-        const std::string script =
-            "import sys, vtk\n"
-            "r = vtk.vtkXMLUnstructuredGridReader(); r.SetFileName(sys.argv[1]); r.Update()\n"
-            "g = r.GetOutput(); p = g.GetPointData()\n"
-            "assert g.GetNumberOfPoints() == 100 and g.GetNumberOfCells() == 100\n"
-            "assert all(g.GetCellType(i) == vtk.VTK_VERTEX for i in range(100))\n"
-            "assert g.GetPoint(7) == (7.0, 14.0, -7.0)\n"
-            "assert abs(p.GetArray('damage').GetValue(50) - 0.5) < 1e-7\n"
-            "assert p.GetArray('u').GetTuple3(3) == (3.0, 6.0, -3.0)\n"
-            "assert p.GetArray('id').GetValue(99) == 99\n"
-            "assert p.GetArray('stress').GetTuple9(0) == (1, 4, 6, 4, 2, 5, 6, 5, 3)\n"
-            "assert p.GetScalars().GetName() == 'damage' and p.GetTensors().GetName() == 'stress'\n";
-        const fs::path script_path = dir.path / "check.py";
-        std::ofstream(script_path) << script;
-        const std::string command = python + " '" + script_path.string() + "' '" + path.string() + "'";
-        CHECK_MESSAGE(std::system(command.c_str()) == 0,
-                      "VTK could not read ", (encoding == pdem::io::VtuEncoding::ascii ? "ascii" : "raw"));
-    }
+    const fs::path raw = dir.path / "raw.vtu";
+    const fs::path ascii = dir.path / "ascii.vtu";
+    pdem::io::write_vtu(raw, frame);
+    pdem::io::write_vtu(ascii, frame, pdem::io::VtuEncoding::ascii);
+    const std::string script =
+        "import sys, vtk\n"
+        "for f in sys.argv[1:]:\n"
+        "    r = vtk.vtkXMLUnstructuredGridReader(); r.SetFileName(f); r.Update()\n"
+        "    g = r.GetOutput(); p = g.GetPointData()\n"
+        "    assert g.GetNumberOfPoints() == 100 and g.GetNumberOfCells() == 100, f\n"
+        "    assert all(g.GetCellType(i) == vtk.VTK_VERTEX for i in range(100)), f\n"
+        "    assert g.GetPoint(7) == (7.0, 14.0, -7.0), f\n"
+        "    assert abs(p.GetArray('damage').GetValue(50) - 0.5) < 1e-7, f\n"
+        "    assert p.GetArray('u').GetTuple3(3) == (3.0, 6.0, -3.0), f\n"
+        "    assert p.GetArray('id').GetValue(99) == 99, f\n"
+        "    assert p.GetArray('stress').GetTuple9(0) == (1, 4, 6, 4, 2, 5, 6, 5, 3), f\n"
+        "    assert p.GetScalars().GetName() == 'damage' and p.GetTensors().GetName() == 'stress', f\n";
+    const fs::path script_path = dir.path / "check.py";
+    std::ofstream(script_path) << script;
+    const std::string command =
+        python + " '" + script_path.string() + "' '" + raw.string() + "' '" + ascii.string() + "'";
+    CHECK(std::system(command.c_str()) == 0);
 }
 
 TEST_CASE("write_vtu: an unwritable destination throws naming the path")
