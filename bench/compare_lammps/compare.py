@@ -246,13 +246,23 @@ def busy_cores(window=0.5):
     return (1.0 - (i1 - i0) / float(t1 - t0)) * (os.cpu_count() or 1)
 
 
-def run_lammps(lmp, mpirun, infile, procs, tag, workdir, rep=0):
+def wait_for_idle(max_wait, threshold=0.25):
+    """Block until < threshold cores are busy (1 s samples) or max_wait s passed.
+    Returns the last busy-core sample."""
+    t0 = time.time()
+    while True:
+        b = busy_cores(1.0)
+        if b < threshold or time.time() - t0 >= max_wait:
+            return b
+
+
+def run_lammps(lmp, mpirun, infile, procs, tag, workdir, rep=0, wait_idle=0.0):
     log = os.path.join(workdir, "log.%s.np%d.r%d" % (tag, procs, rep))
     cmd = mpirun_prefix(procs, mpirun) + [lmp, "-in", os.path.basename(infile),
                                           "-log", os.path.basename(log), "-screen", "none",
                                           "-nocite"]
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    load0 = busy_cores()
+    load0 = wait_for_idle(wait_idle) if wait_idle > 0 else busy_cores()
     t0 = time.time()
     proc = subprocess.run(cmd, cwd=workdir, env=env, stdout=subprocess.PIPE,
                           stderr=subprocess.STDOUT, universal_newlines=True)
@@ -291,10 +301,12 @@ def run_lammps(lmp, mpirun, infile, procs, tag, workdir, rep=0):
     return res
 
 
-def run_pdem(pdem, args, threads, repeat):
+def run_pdem(pdem, args, threads, repeat, wait_idle=0.0):
     """Run pdem `repeat` times, keep the run with the smallest seconds."""
     best = None
     for _ in range(repeat):
+        if wait_idle > 0:
+            wait_for_idle(wait_idle)
         q = run_pdem_once(pdem, args, threads)
         if best is None or q["seconds"] < best["seconds"]:
             best = q
@@ -339,6 +351,9 @@ def main():
     ap.add_argument("--repeat", type=int, default=2,
                     help="runs per case; the fastest (smallest loop time) is kept "
                          "(default %(default)s)")
+    ap.add_argument("--wait-idle", type=float, default=0.0, metavar="SECONDS",
+                    help="before each run wait (up to SECONDS) until fewer than 0.25 "
+                         "cores are busy; for shared machines (default 0: don't wait)")
     ap.add_argument("--generate-only", action="store_true",
                     help="write inputs and the DEM positions file, run nothing")
     a = ap.parse_args()
@@ -375,7 +390,8 @@ def main():
                     infile, tag = dem_inputs[case], case
                 r = None
                 for rep in range(a.repeat):
-                    q = run_lammps(a.lmp, a.mpirun, infile, p, tag, workdir, rep)
+                    q = run_lammps(a.lmp, a.mpirun, infile, p, tag, workdir, rep,
+                                   a.wait_idle)
                     if r is None or q["loop_s"] < r["loop_s"]:
                         r = q
                 version = r["version"]
@@ -405,7 +421,8 @@ def main():
                         pargs = ["--case", "dem", "--positions", posfile,
                                  "--steps", str(a.steps)]
                     if key not in pdem_cache:
-                        pdem_cache[key] = run_pdem(a.pdem, pargs, p, a.repeat)
+                        pdem_cache[key] = run_pdem(a.pdem, pargs, p, a.repeat,
+                                                   a.wait_idle)
                     q = pdem_cache[key]
                     row["pdem"] = q
                     row["pdem_rate"] = (q["bond_updates_per_s"] if case == "pd"

@@ -8,6 +8,7 @@ namespace pdem {
 
 struct PointSet;
 struct Families;
+struct Material;
 
 /// A bond force law (MODEL.md 2): a pointwise function of the bond stretch
 /// s [-] and of the bond's own history, evaluated by the solver's single
@@ -56,5 +57,40 @@ concept Integrator = requires(I& i, S& state, typename S::scalar_type dt) {
   { i.after_force(state, dt) };
   { I::name } -> std::convertible_to<const char*>;
 };
+
+/// An enabled contact law: the pointwise force of one contact of two node
+/// spheres, or of a node sphere and a rigid wall (MODEL.md 3). The solver
+/// owns the detection, the per-contact history and the loops; the law only
+/// says what one contact does. Required:
+/// - `C::scalar_type` (float or double), `C::vec_type` (3-vector of it) and
+///   `C::pair_type`, the constants of one kind of contact;
+/// - `C::pair(mat_i, mat_j)` and `C::wall(mat_i, friction)`: those constants
+///   from two bodies' pdem::Material, or a material and a wall's Coulomb
+///   coefficient [-];
+/// - `law.force(pair, R*, m*, dn, n, v_rel, dt, ft)`: the force [N] on the
+///   node the unit normal n points to, from the effective radius [m] and
+///   mass [kg], the overlap [m], the relative velocity of the contact point
+///   [m/s] and the step [s], updating the contact's tangential history ft [N];
+/// - `C::critical_dt(pair, R*, m*, 1/m_t, dn)` and `C::rayleigh_dt(mat, R)`:
+///   its stable step limits [s].
+template <class C>
+concept EnabledContactLaw =
+    requires(const C& law, const typename C::pair_type& p, typename C::scalar_type x,
+             const typename C::vec_type& v, typename C::vec_type& ft, const Material& m, double d) {
+      requires std::floating_point<typename C::scalar_type>;
+      { C::pair(m, m) } -> std::same_as<typename C::pair_type>;
+      { C::wall(m, d) } -> std::same_as<typename C::pair_type>;
+      { law.force(p, x, x, x, v, v, x, ft) } -> std::same_as<typename C::vec_type>;
+      { C::critical_dt(p, d, d, d, d) } -> std::convertible_to<double>;
+      { C::rayleigh_dt(m, d) } -> std::convertible_to<double>;
+    };
+
+/// A contact policy of the solver: `C::enabled` is a constant bool; when it
+/// is false (pdem::NoContact) the solver compiles the contact stage out and
+/// nothing else is required, otherwise C is an EnabledContactLaw.
+template <class C>
+concept ContactLaw = requires {
+  { C::enabled } -> std::convertible_to<bool>;
+} && (!C::enabled || EnabledContactLaw<C>);
 
 }  // namespace pdem

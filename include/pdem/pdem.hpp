@@ -24,5 +24,8 @@
 #include <pdem/integrate/velocity_verlet.hpp>
 
 #include <pdem/contact/no_contact.hpp>
+#include <pdem/contact/wall.hpp>
+#include <pdem/contact/hertz_mindlin.hpp>
+#include <pdem/contact/contact_engine.hpp>
 
 #include <pdem/solver.hpp>

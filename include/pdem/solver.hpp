@@ -4,7 +4,9 @@
 
 #include <pdem/bond/micromodulus.hpp>
 #include <pdem/concepts.hpp>
+#include <pdem/contact/contact_engine.hpp>
 #include <pdem/contact/no_contact.hpp>
+#include <pdem/contact/wall.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/velocity_verlet.hpp>
@@ -45,6 +47,7 @@ struct SolverConfig {
   /// unstable. 0 = h / (2 dt) (a node crossing half a spacing per step).
   double max_speed = 0.0;
   bool quiet = false;               ///< no warnings on std::clog
+  ContactConfig contact;            ///< contact detection and contact time step (enabled contact laws only)
 };
 
 /// Global diagnostics of the current state.
@@ -52,6 +55,7 @@ struct Diagnostics {
   long long step = 0;          ///< steps taken
   double time = 0.0;           ///< simulated time [s]
   double kinetic = 0.0;        ///< translational kinetic energy [J]
+  double rotational = 0.0;     ///< rotational kinetic energy of free nodes [J] (0 without contact)
   double elastic = 0.0;        ///< recoverable bond energy [J]
   long long broken_bonds = 0;  ///< broken directed bonds
   long long bonds = 0;         ///< all directed bonds
@@ -78,6 +82,13 @@ public:
   using law_type = Law;
   using history_type = typename Law::history_type;
   using state_type = NodeState<T>;
+  using contact_type = Contact;
+
+  static_assert(ContactLaw<Contact>, "pdem::Solver: the contact policy must satisfy pdem::ContactLaw "
+                                     "(NoContact, or a law such as HertzMindlin<T>)");
+  static_assert(detail::contact_scalar_matches<Contact, T>(),
+                "pdem::Solver: the contact law's scalar type must be the bond law's (e.g. "
+                "Solver<BilinearSoftening<double>, HertzMindlin<double>>)");
 
   /// One law for every body.
   Solver(const Scene& scene, const Law& law, const SolverConfig& cfg = {}, Search search = {}, Integ integ = {})
@@ -108,6 +119,8 @@ public:
     detail::require(std::isfinite(cfg.max_speed) && cfg.max_speed >= 0.0, "SolverConfig.max_speed", cfg.max_speed,
                     "must be >= 0 (0 = automatic)");
     init_state(scene);
+    if constexpr (Contact::enabled)
+      m_contact.init(m_state, m_bodies, m_h, m_horizon.interior_bonds(), m_cfg.contact);
     build_bonds(scene);
     set_time_step(cfg.dt);
     // Optional integrator capability: integrators that need the model (e.g.
@@ -120,9 +133,17 @@ public:
   /// Advances one time step.
   void step() {
     if (m_forces_stale) compute_forces();
+    // Free nodes rotate with the same kick-drift-kick as the translation.
+    if constexpr (Contact::enabled) m_contact.kick_rotation(m_state, m_intact, T(0.5 * m_dt));
     m_integ.before_force(m_state, T(m_dt));
+    if constexpr (Contact::enabled) {
+      m_contact.advance_walls(m_dt);
+      m_contact.set_history_dt(m_dt);  // only this evaluation advances the tangential history
+    }
     compute_forces();
+    if constexpr (Contact::enabled) m_contact.set_history_dt(0.0);
     m_integ.after_force(m_state, T(m_dt));
+    if constexpr (Contact::enabled) m_contact.kick_rotation(m_state, m_intact, T(0.5 * m_dt));
     ++m_step;
     m_time += m_dt;
     watchdog();
@@ -143,8 +164,11 @@ public:
       if (m_cfg.surface_correction) bond_forces<false, true>(); else bond_forces<false, false>();
     }
     // Contact stage: compiled out for NoContact.
+    // It runs after the bond loop, so intact_bonds() is current.
     if constexpr (Contact::enabled) {
-      static_assert(Contact::enabled, "contact engine not yet available");
+      const history_type* hist = m_hist.data();
+      m_contact.compute(m_state, m_fam, m_intact,
+                        [hist](offset_t k) { return !Law::is_broken(hist[std::size_t(k)]); });
     }
   }
 
@@ -152,7 +176,33 @@ public:
 
   /// Silling & Askari (2005) stable time step of the bond forces:
   /// min_i sqrt(2 rho_i / sum_j V_j c_ij / |xi_ij|) [s].
-  double stable_dt() const noexcept { return m_dt_crit; }
+  /// With a contact law, the smallest of that, contact_stable_dt() and
+  /// rayleigh_dt(); stable_dt_limit() says which governs.
+  double stable_dt() const noexcept {
+    if constexpr (Contact::enabled) return std::min({m_dt_crit, m_contact.contact_dt(), m_contact.rayleigh_dt()});
+    else return m_dt_crit;
+  }
+  /// Bond limit alone (Silling & Askari 2005) [s].
+  double bond_stable_dt() const noexcept { return m_dt_crit; }
+  /// Contact limit [s]: 2/omega (sqrt(1 + zeta^2) - zeta) of the stiffest
+  /// Hertz-Mindlin mode (normal, or tangential with rolling) of any material
+  /// pair or material-wall contact at the overlap ContactConfig::dt_overlap R;
+  /// infinity without contact.
+  double contact_stable_dt() const noexcept {
+    if constexpr (Contact::enabled) return m_contact.contact_dt();
+    else return std::numeric_limits<double>::infinity();
+  }
+  /// Rayleigh time of the node spheres [s] (infinity without contact).
+  double rayleigh_dt() const noexcept {
+    if constexpr (Contact::enabled) return m_contact.rayleigh_dt();
+    else return std::numeric_limits<double>::infinity();
+  }
+  /// The limit that governs stable_dt().
+  DtLimit stable_dt_limit() const noexcept {
+    const double b = bond_stable_dt(), c = contact_stable_dt(), r = rayleigh_dt();
+    if (b <= c && b <= r) return DtLimit::bond;
+    return c <= r ? DtLimit::contact : DtLimit::rayleigh;
+  }
   /// Node that limits stable_dt() (local index).
   index_t stable_dt_node() const noexcept { return m_dt_crit_node; }
   /// Time step in use [s].
@@ -161,12 +211,14 @@ public:
   /// with strict_dt) when it exceeds the stable estimate.
   void set_time_step(double dt) {
     detail::require(std::isfinite(dt) && dt >= 0.0, "dt", dt, "must be finite and >= 0 (0 = automatic)");
-    if (dt == 0.0) dt = m_cfg.dt_safety * m_dt_crit;
-    if (dt > m_dt_crit) {
+    const double dt_stable = stable_dt();
+    if (dt == 0.0) dt = m_cfg.dt_safety * dt_stable;
+    if (dt > dt_stable) {
       std::ostringstream os;
-      os << "pdem: dt = " << dt << " s is above the stable estimate " << m_dt_crit << " s (ratio "
-         << dt / m_dt_crit << ", limited by node " << m_state.gid[std::size_t(m_dt_crit_node)]
-         << "); explicit integration will probably diverge";
+      os << "pdem: dt = " << dt << " s is above the stable estimate " << dt_stable << " s (ratio "
+         << dt / dt_stable << ", " << to_string(stable_dt_limit()) << " limit";
+      if (stable_dt_limit() == DtLimit::bond) os << " of node " << m_state.gid[std::size_t(m_dt_crit_node)];
+      os << "); explicit integration will probably diverge";
       if (m_cfg.strict_dt) throw InvalidArgument("dt", detail::to_text(dt), os.str());
       if (!m_cfg.quiet) std::clog << os.str() << "\n";
     }
@@ -302,6 +354,7 @@ public:
       d.kinetic += 0.5 * double(m_state.mass[i]) * (vx * vx + vy * vy + vz * vz);
     }
     d.elastic = elastic_energy();
+    if constexpr (Contact::enabled) d.rotational = m_contact.rotational_energy(m_state);
     d.bonds = (long long)m_fam.num_bonds();
     long long broken = 0;
 #pragma omp parallel for reduction(+ : broken) schedule(static)
@@ -330,6 +383,110 @@ public:
     double e = 0.0;
     for (double w : wi) e += w;  // serial sum: independent of the thread count
     return e;
+  }
+
+  // ------------------------------------------------ walls and contact
+  // Available with an enabled contact law (Solver<Law, HertzMindlin<T>>).
+
+  /// Adds a rigid wall (MODEL.md 3); throws pdem::InvalidArgument naming a
+  /// bad field (zero normal: "Wall.normal"). @return the wall id (0, 1, ...)
+  int add_wall(const Wall& w) {
+    static_assert(Contact::enabled, "pdem::Solver::add_wall: walls need a contact law, e.g. "
+                                    "Solver<BilinearSoftening<double>, HertzMindlin<double>>");
+    if constexpr (Contact::enabled) {
+      const int id = m_contact.add_wall(w);
+      m_forces_stale = true;
+      return id;
+    } else return -1;
+  }
+  /// Total force exerted by the nodes on wall `id` in the last force evaluation [N].
+  Vec3d wall_force(int id) const {
+    static_assert(Contact::enabled, "pdem::Solver::wall_force: walls need a contact law");
+    if constexpr (Contact::enabled) return m_contact.wall_force(id);
+    else return Vec3d::Zero();
+  }
+  /// Current position of wall `id`'s reference point [m].
+  Vec3d wall_position(int id) const {
+    static_assert(Contact::enabled, "pdem::Solver::wall_position: walls need a contact law");
+    if constexpr (Contact::enabled) return m_contact.wall_position(id);
+    else return Vec3d::Zero();
+  }
+  /// Displacement of wall `id` along its normal since t = 0 [m].
+  double wall_displacement(int id) const {
+    static_assert(Contact::enabled, "pdem::Solver::wall_displacement: walls need a contact law");
+    if constexpr (Contact::enabled) return m_contact.wall_displacement(id);
+    else return 0.0;
+  }
+  /// Prescribes the velocity of wall `id` from now on [m/s].
+  void set_wall_velocity(int id, const Vec3d& v) {
+    static_assert(Contact::enabled, "pdem::Solver::set_wall_velocity: walls need a contact law");
+    if constexpr (Contact::enabled) m_contact.set_wall_velocity(id, v);
+  }
+  /// The wall as added (normal normalised, current velocity).
+  const Wall& wall(int id) const {
+    static_assert(Contact::enabled, "pdem::Solver::wall: walls need a contact law");
+    if constexpr (Contact::enabled) return m_contact.wall(id);
+    else { static const Wall none; return none; }
+  }
+  /// Number of walls.
+  std::size_t num_walls() const noexcept {
+    static_assert(Contact::enabled, "pdem::Solver::num_walls: walls need a contact law");
+    if constexpr (Contact::enabled) return m_contact.num_walls();
+    else return 0;
+  }
+  /// Active contacts (node-node and node-wall) in the last force evaluation.
+  std::size_t num_contacts() const noexcept {
+    static_assert(Contact::enabled, "pdem::Solver::num_contacts: needs a contact law");
+    if constexpr (Contact::enabled) return m_contact.num_contacts();
+    else return 0;
+  }
+  /// Per node |sum of its contact forces| (node-node and wall) [N].
+  std::vector<T> contact_force_magnitude() const {
+    static_assert(Contact::enabled, "pdem::Solver::contact_force_magnitude: needs a contact law");
+    if constexpr (Contact::enabled) return m_contact.contact_force_magnitude();
+    else return {};
+  }
+  /// Per node sum of its contact forces (node-node and wall) in the last
+  /// force evaluation [N] (already included in state().f).
+  const Field3<T>& contact_force() const {
+    static_assert(Contact::enabled, "pdem::Solver::contact_force: needs a contact law");
+    if constexpr (Contact::enabled) return m_contact.contact_force();
+    else { static const Field3<T> none; return none; }
+  }
+  /// Per node contact torque about its centre [N m].
+  const Field3<T>& contact_torque() const {
+    static_assert(Contact::enabled, "pdem::Solver::contact_torque: needs a contact law");
+    if constexpr (Contact::enabled) return m_contact.contact_torque();
+    else { static const Field3<T> none; return none; }
+  }
+  /// Per node angular velocity [rad/s]; 0 for nodes with an intact bond.
+  const Field3<T>& angular_velocity() const {
+    static_assert(Contact::enabled, "pdem::Solver::angular_velocity: needs a contact law");
+    if constexpr (Contact::enabled) return m_contact.angular_velocity();
+    else { static const Field3<T> none; return none; }
+  }
+  /// Mutable angular velocity (initial conditions; only free nodes keep it).
+  Field3<T>& angular_velocity() {
+    static_assert(Contact::enabled, "pdem::Solver::angular_velocity: needs a contact law");
+    if constexpr (Contact::enabled) return m_contact.angular_velocity();
+    else { static Field3<T> none; return none; }
+  }
+  /// Detection statistics: candidate nodes, listed pairs, rebuilds so far.
+  std::size_t num_contact_candidates() const noexcept {
+    if constexpr (Contact::enabled) return m_contact.num_candidates();
+    else return 0;
+  }
+  std::size_t num_listed_pairs() const noexcept {
+    if constexpr (Contact::enabled) return m_contact.num_listed_pairs();
+    else return 0;
+  }
+  long long contact_rebuilds() const noexcept {
+    if constexpr (Contact::enabled) return m_contact.rebuilds();
+    else return 0;
+  }
+  /// Rebuilds the contact lists at the next force evaluation (history kept).
+  void rebuild_contacts() noexcept {
+    if constexpr (Contact::enabled) m_contact.request_rebuild();
   }
 
   // --------------------------------------------------------------- access
@@ -584,7 +741,7 @@ private:
          << ") m has " << (finite ? "speed " + detail::to_text(v.norm()) + " m/s above the watchdog limit " +
                                         detail::to_text(m_max_speed) + " m/s"
                                   : std::string("a non-finite velocity or displacement"))
-         << "; dt = " << m_dt << " s, stable estimate " << m_dt_crit << " s (ratio " << m_dt / m_dt_crit
+         << "; dt = " << m_dt << " s, stable estimate " << stable_dt() << " s (ratio " << m_dt / stable_dt()
          << "). Reduce dt or check the loading.";
       throw NonFiniteError(m_step, m_state.gid[i], os.str());
     }
@@ -608,6 +765,9 @@ private:
   long long m_step = 0;
   double m_time = 0.0;
   bool m_forces_stale = true;
+  // Contact stage state; an empty member (no storage) for NoContact.
+  [[no_unique_address]] std::conditional_t<Contact::enabled, detail::ContactEngine<T, Contact>,
+                                           detail::NoContactState> m_contact;
 };
 
 }  // namespace pdem

@@ -1,6 +1,8 @@
 #pragma once
 /// The null contact policy.
 
+#include <pdem/concepts.hpp>
+
 namespace pdem {
 
 /// No contact at all: the solver compiles the contact stage out, so a
@@ -8,5 +10,7 @@ namespace pdem {
 struct NoContact {
   static constexpr bool enabled = false;
 };
+
+static_assert(ContactLaw<NoContact>);
 
 }  // namespace pdem

@@ -1,0 +1,661 @@
+#pragma once
+/// Contact detection and the contact stage of the solver (MODEL.md 3):
+/// Verlet lists on a cell grid, candidate filtering, per-contact tangential
+/// history that survives every rebuild, rigid walls, free-node rotation.
+
+#include <pdem/concepts.hpp>
+#include <pdem/contact/wall.hpp>
+#include <pdem/errors.hpp>
+#include <pdem/integrate/node_state.hpp>
+#include <pdem/scene/scene.hpp>
+#include <pdem/search/families.hpp>
+#include <pdem/types.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace pdem {
+
+/// Options of the contact stage (used only with an enabled contact law).
+struct ContactConfig {
+  /// Verlet skin as a fraction of h [-]: pairs closer than h (1 + skin) are
+  /// listed; the lists are rebuilt when some node (or wall) has moved more
+  /// than skin h / 2 since the last build.
+  double skin = 0.2;
+  /// Overlap, as a fraction of the node radius R = h/2, at which the Hertz
+  /// stiffness of the stable-step estimate is taken [-].
+  double dt_overlap = 0.05;
+  /// Only nodes that can touch something take part in detection: nodes with
+  /// fewer bonds than an interior node (within a horizon of a free
+  /// surface), nodes with a broken bond, and free nodes. false = every node
+  /// (same results, slower; for measuring the saving).
+  bool filter_candidates = true;
+
+  /// Throws pdem::InvalidArgument naming the first bad field.
+  void validate() const {
+    detail::require(std::isfinite(skin) && skin > 0.0 && skin <= 2.0, "ContactConfig.skin", skin,
+                    "must lie in (0, 2] (a fraction of h)");
+    detail::require(std::isfinite(dt_overlap) && dt_overlap > 0.0 && dt_overlap <= 1.0, "ContactConfig.dt_overlap",
+                    dt_overlap, "must lie in (0, 1] (a fraction of R)");
+  }
+};
+
+/// The limit that governs the solver's stable time step.
+enum class DtLimit {
+  bond,     ///< Silling & Askari (2005) bond limit
+  contact,  ///< Hertz-Mindlin contact stiffness at ContactConfig::dt_overlap
+  rayleigh  ///< Rayleigh time of a node sphere
+};
+
+/// Name of a DtLimit ("bond", "contact", "rayleigh").
+inline const char* to_string(DtLimit l) noexcept {
+  return l == DtLimit::bond ? "bond" : (l == DtLimit::contact ? "contact" : "rayleigh");
+}
+
+namespace detail {
+
+/// Loops over fewer items than this run serially: the fork-join of an
+/// OpenMP region costs more than a few thousand contacts, and much more on
+/// a loaded machine.
+inline constexpr std::size_t omp_min_items = 4096;
+
+/// What the solver stores for NoContact: nothing.
+struct NoContactState {};
+static_assert(std::is_empty_v<NoContactState>);
+
+/// True unless C is an enabled contact law on another scalar type than T.
+template <class C, class T>
+constexpr bool contact_scalar_matches() {
+  if constexpr (requires { C::enabled; }) {
+    if constexpr (C::enabled) return std::is_same_v<typename C::scalar_type, T>;
+  }
+  return true;
+}
+
+/// The contact stage of a solver with contact law `Law` on scalars `T`.
+/// Owned by pdem::Solver; every loop writes only to its own pair, wall
+/// entry or node, and the per-node gathers run in a fixed order, so results
+/// are bitwise independent of the thread count.
+template <class T, class Law>
+class ContactEngine {
+public:
+  using vec = Eigen::Matrix<T, 3, 1>;
+  using pair_type = typename Law::pair_type;
+
+  /// Sets up material tables, the stable-step limits and the node arrays.
+  void init(const NodeState<T>& s, const std::vector<Body>& bodies, double h, int interior_bonds,
+            const ContactConfig& cfg) {
+    cfg.validate();
+    m_cfg = cfg;
+    m_h = h;
+    m_R = 0.5 * h;
+    m_interior = interior_bonds;
+    const std::size_t n = s.size();
+    // Bodies with equal contact materials share one class: the pair table is
+    // classes x classes, not bodies x bodies (a packing of single-node bodies
+    // would make the latter huge).
+    m_body_class.assign(bodies.size(), 0);
+    m_mats.clear();
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      const Material& m = bodies[b].material;
+      std::size_t c = 0;
+      while (c < m_mats.size() && !same(m_mats[c], m)) ++c;
+      if (c == m_mats.size()) m_mats.push_back(m);
+      m_body_class[b] = int(c);
+    }
+    const std::size_t U = m_mats.size();
+    m_pairs.resize(U * U);
+    for (std::size_t a = 0; a < U; ++a)
+      for (std::size_t b = 0; b < U; ++b) m_pairs[a * U + b] = Law::pair(m_mats[a], m_mats[b]);
+    m_class.resize(n);
+    for (std::size_t i = 0; i < n; ++i) m_class[i] = m_body_class[std::size_t(s.body[i])];
+    m_fc.resize(n);
+    m_tq.resize(n);
+    m_omega.resize(n);
+    m_x0.resize(n);
+    m_is_cand.assign(n, 0);
+    m_slot.assign(n, -1);
+    stable_limits();
+    m_built = false;
+  }
+
+  // ------------------------------------------------------------ walls
+
+  int add_wall(const Wall& w) {
+    w.validate();
+    WallData d;
+    d.wall = w;
+    d.wall.normal.normalize();
+    const std::size_t U = m_mats.size();
+    d.pairs.resize(U);
+    for (std::size_t c = 0; c < U; ++c) d.pairs[c] = Law::wall(m_mats[c], w.friction);
+    if (d.wall.name.empty()) d.wall.name = "wall" + std::to_string(m_walls.size());
+    m_walls.push_back(std::move(d));
+    m_built = false;  // the new wall needs its candidate list
+    return int(m_walls.size()) - 1;
+  }
+  const Wall& wall(int id) const { return m_walls[check_wall(id)].wall; }
+  Vec3d wall_force(int id) const { return m_walls[check_wall(id)].force; }
+  Vec3d wall_position(int id) const {
+    const WallData& w = m_walls[check_wall(id)];
+    return w.wall.point + w.disp;
+  }
+  double wall_displacement(int id) const {
+    const WallData& w = m_walls[check_wall(id)];
+    return w.disp.dot(w.wall.normal);
+  }
+  void set_wall_velocity(int id, const Vec3d& v) {
+    detail::require(v.allFinite(), "Wall.velocity", v.transpose(), "must be finite");
+    m_walls[check_wall(id)].wall.velocity = v;
+  }
+  std::size_t num_walls() const noexcept { return m_walls.size(); }
+
+  /// Moves every wall by its velocity over dt [s] (the drift of the step).
+  void advance_walls(double dt) {
+    for (WallData& w : m_walls) w.disp += dt * w.wall.velocity;
+  }
+
+  // ------------------------------------------------------------ stepping
+
+  /// Time step of the tangential displacement increment of the next
+  /// evaluation: the step's dt inside Solver::step(), 0 otherwise, so that
+  /// re-evaluating forces at an unchanged configuration leaves the history as
+  /// it is.
+  void set_history_dt(double dt) noexcept { m_hist_dt = T(dt); }
+
+  /// Contact stage: (re)builds the lists when needed, evaluates every
+  /// listed pair and wall entry, gathers per node and adds the contact
+  /// forces to `s.f`. `bond_intact(k)` says whether directed bond k is intact.
+  template <class BondIntact>
+  void compute(NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact, BondIntact&& bond_intact) {
+    if (needs_rebuild(s, fam, intact)) rebuild(s, fam, intact);
+    const std::size_t np = m_pi.size();
+    const T R = T(m_R), d2max = T(4) * R * R, dt = m_hist_dt;
+    const Law law{};
+    const std::size_t U = m_mats.size();
+    std::size_t active = 0;
+#pragma omp parallel for if (np > detail::omp_min_items) schedule(static) reduction(+ : active)
+    for (std::size_t p = 0; p < np; ++p) {
+      const std::size_t i = std::size_t(m_pi[p]), j = std::size_t(m_pj[p]);
+      const vec d((s.X.x[i] - s.X.x[j]) + (s.u.x[i] - s.u.x[j]), (s.X.y[i] - s.X.y[j]) + (s.u.y[i] - s.u.y[j]),
+                  (s.X.z[i] - s.X.z[j]) + (s.u.z[i] - s.u.z[j]));
+      const T r2 = d.squaredNorm();
+      // A bonded pair with an intact bond never gets a contact force.
+      const bool bonded = (m_kij[p] >= 0 && bond_intact(m_kij[p])) || (m_kji[p] >= 0 && bond_intact(m_kji[p]));
+      if (!(r2 < d2max) || bonded || !(r2 > T(0))) {
+        set3(m_pft, p, vec::Zero());  // an open contact forgets its history
+        set3(m_pF, p, vec::Zero());
+        set3(m_pt, p, vec::Zero());
+        continue;
+      }
+      const T r = std::sqrt(r2);
+      const vec nrm = d / r;  // from j to i
+      const vec wsum(m_omega.x[i] + m_omega.x[j], m_omega.y[i] + m_omega.y[j], m_omega.z[i] + m_omega.z[j]);
+      const vec vrel =
+          vec(s.v.x[i] - s.v.x[j], s.v.y[i] - s.v.y[j], s.v.z[i] - s.v.z[j]) - R * wsum.cross(nrm);
+      const T mi = s.mass[i], mj = s.mass[j];
+      vec ft = get3(m_pft, p);
+      const vec F = law.force(m_pairs[std::size_t(m_class[i]) * U + std::size_t(m_class[j])], T(0.5) * R,
+                              mi * mj / (mi + mj), T(2) * R - r, nrm, vrel, dt, ft);
+      set3(m_pft, p, ft);
+      set3(m_pF, p, F);
+      set3(m_pt, p, vec(-nrm.cross(F)));  // torque per unit branch length, same on i and j
+      ++active;
+    }
+    for (WallData& w : m_walls) active += eval_wall(s, w, law, dt);
+    m_active = active;
+    gather(s);
+  }
+
+  /// Half kick of the angular velocity of free nodes (no intact bond):
+  /// omega += h tau / I with I = 2/5 m R^2; bonded nodes keep omega = 0.
+  void kick_rotation(const NodeState<T>& s, const std::vector<index_t>& intact, T h) {
+    const std::size_t nc = m_cand.size();
+    const T R2 = T(m_R * m_R);
+#pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
+    for (std::size_t a = 0; a < nc; ++a) {
+      const std::size_t i = std::size_t(m_cand[a]);
+      if (intact[i] != 0) {
+        m_omega.x[i] = m_omega.y[i] = m_omega.z[i] = T(0);
+        continue;
+      }
+      const T c = h / (T(0.4) * s.mass[i] * R2);
+      m_omega.x[i] += c * m_tq.x[i];
+      m_omega.y[i] += c * m_tq.y[i];
+      m_omega.z[i] += c * m_tq.z[i];
+    }
+  }
+
+  /// Forces the next evaluation to rebuild the lists (history is kept).
+  void request_rebuild() noexcept { m_built = false; }
+
+  // ------------------------------------------------------------ outputs
+
+  std::size_t num_contacts() const noexcept { return m_active; }
+  std::size_t num_candidates() const noexcept { return m_cand.size(); }
+  std::size_t num_listed_pairs() const noexcept { return m_pi.size(); }
+  long long rebuilds() const noexcept { return m_rebuilds; }
+  const Field3<T>& contact_force() const noexcept { return m_fc; }
+  const Field3<T>& contact_torque() const noexcept { return m_tq; }
+  const Field3<T>& angular_velocity() const noexcept { return m_omega; }
+  Field3<T>& angular_velocity() noexcept { return m_omega; }
+  std::vector<T> contact_force_magnitude() const {
+    const std::size_t n = m_fc.size();
+    std::vector<T> m(n);
+    for (std::size_t i = 0; i < n; ++i)
+      m[i] = std::sqrt(m_fc.x[i] * m_fc.x[i] + m_fc.y[i] * m_fc.y[i] + m_fc.z[i] * m_fc.z[i]);
+    return m;
+  }
+  /// Rotational kinetic energy sum 1/2 I |omega|^2 [J].
+  double rotational_energy(const NodeState<T>& s) const {
+    double e = 0.0;
+    for (std::size_t i = 0; i < m_omega.size(); ++i) {
+      const double w2 = double(m_omega.x[i]) * double(m_omega.x[i]) + double(m_omega.y[i]) * double(m_omega.y[i]) +
+                        double(m_omega.z[i]) * double(m_omega.z[i]);
+      e += 0.5 * 0.4 * double(s.mass[i]) * m_R * m_R * w2;
+    }
+    return e;
+  }
+
+  /// Stable step of the contacts [s]: Hertz-Mindlin at the reference overlap.
+  double contact_dt() const noexcept { return m_dt_contact; }
+  /// Rayleigh time of the node spheres [s].
+  double rayleigh_dt() const noexcept { return m_dt_rayleigh; }
+  const ContactConfig& config() const noexcept { return m_cfg; }
+
+private:
+  struct WallData {
+    Wall wall;
+    Vec3d disp = Vec3d::Zero();      // displacement since t = 0 [m]
+    Vec3d disp_build = Vec3d::Zero();
+    Vec3d force = Vec3d::Zero();     // force by the nodes on the wall [N]
+    std::vector<pair_type> pairs;    // per material class
+    std::vector<index_t> nodes;      // listed nodes, ascending
+    Field3<T> ft, F, tq;             // per listed node
+  };
+
+  static bool same(const Material& a, const Material& b) {
+    return a.E == b.E && a.nu == b.nu && a.rho == b.rho && a.restitution == b.restitution && a.friction == b.friction;
+  }
+  std::size_t check_wall(int id) const {
+    detail::require(id >= 0 && std::size_t(id) < m_walls.size(), "wall id", id,
+                    ("no such wall (the solver has " + std::to_string(m_walls.size()) + ")").c_str());
+    return std::size_t(id);
+  }
+  static vec get3(const Field3<T>& f, std::size_t k) { return vec(f.x[k], f.y[k], f.z[k]); }
+  static void set3(Field3<T>& f, std::size_t k, const vec& v) {
+    f.x[k] = v.x();
+    f.y[k] = v.y();
+    f.z[k] = v.z();
+  }
+  static vec pos(const NodeState<T>& s, std::size_t i) {
+    return vec(s.X.x[i] + s.u.x[i], s.X.y[i] + s.u.y[i], s.X.z[i] + s.u.z[i]);
+  }
+
+  // Contact limits of the time step over every pair of material classes and
+  // every class against a rigid wall (walls may be added later).
+  void stable_limits() {
+    const double V = m_h * m_h * m_h, R = m_R, dn = m_cfg.dt_overlap * R;
+    // Sliding with rolling: 1/m_t = 1/m + R^2/I = 3.5/m per free sphere.
+    m_dt_contact = std::numeric_limits<double>::infinity();
+    m_dt_rayleigh = std::numeric_limits<double>::infinity();
+    for (std::size_t a = 0; a < m_mats.size(); ++a) {
+      const double ma = m_mats[a].rho * V;
+      m_dt_rayleigh = std::min(m_dt_rayleigh, double(Law::rayleigh_dt(m_mats[a], R)));
+      m_dt_contact = std::min(m_dt_contact, double(Law::critical_dt(Law::wall(m_mats[a], 0.0), R, ma, 3.5 / ma, dn)));
+      for (std::size_t b = 0; b < m_mats.size(); ++b) {
+        const double mb = m_mats[b].rho * V;
+        m_dt_contact =
+            std::min(m_dt_contact, double(Law::critical_dt(m_pairs[a * m_mats.size() + b], 0.5 * R, ma * mb / (ma + mb),
+                                                           3.5 / ma + 3.5 / mb, dn)));
+      }
+    }
+  }
+
+  // ------------------------------------------------------------ detection
+
+  bool candidate(const Families& fam, const std::vector<index_t>& intact, std::size_t i) const {
+    if (!m_cfg.filter_candidates) return true;
+    const offset_t len = fam.offsets[i + 1] - fam.offsets[i];
+    return len < offset_t(m_interior) || offset_t(intact[i]) < len;
+  }
+
+  bool needs_rebuild(const NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact) const {
+    if (!m_built) return true;
+    const double half = 0.5 * m_cfg.skin * m_h;
+    for (const WallData& w : m_walls)
+      if ((w.disp - w.disp_build).squaredNorm() > half * half) return true;
+    const std::size_t n = s.size();
+    int grow = 0;
+    if (m_cfg.filter_candidates) {
+      // A node that has just lost a bond becomes a candidate.
+#pragma omp parallel for if (n > detail::omp_min_items) schedule(static) reduction(| : grow)
+      for (std::size_t i = 0; i < n; ++i) grow |= (!m_is_cand[i] && candidate(fam, intact, i)) ? 1 : 0;
+      if (grow) return true;
+    }
+    const std::size_t nc = m_cand.size();
+    const T h2 = T(half * half);
+    int moved = 0;
+#pragma omp parallel for if (nc > detail::omp_min_items) schedule(static) reduction(| : moved)
+    for (std::size_t a = 0; a < nc; ++a) {
+      const std::size_t i = std::size_t(m_cand[a]);
+      const T dx = s.X.x[i] + s.u.x[i] - m_x0.x[i], dy = s.X.y[i] + s.u.y[i] - m_x0.y[i],
+              dz = s.X.z[i] + s.u.z[i] - m_x0.z[i];
+      moved |= !(dx * dx + dy * dy + dz * dz <= h2) ? 1 : 0;
+    }
+    return moved != 0;
+  }
+
+  void rebuild(const NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact) {
+    ++m_rebuilds;
+    const std::size_t n = s.size();
+    m_cand.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      m_is_cand[i] = candidate(fam, intact, i) ? 1 : 0;
+      if (m_is_cand[i]) m_cand.push_back(index_t(i));
+    }
+    const std::size_t nc = m_cand.size();
+    std::fill(m_slot.begin(), m_slot.end(), -1);
+    for (std::size_t a = 0; a < nc; ++a) {
+      const std::size_t i = std::size_t(m_cand[a]);
+      m_slot[i] = index_t(a);
+      set3(m_x0, i, pos(s, i));
+    }
+    build_pairs(s, fam);
+    for (WallData& w : m_walls) build_wall(s, w);
+    m_built = true;
+  }
+
+  // Node-node Verlet list: every pair of candidates closer than h (1 + skin),
+  // each pair once (i < j), sorted by (i, j); the per-contact history of the
+  // previous list is carried over by merging on (i, j).
+  void build_pairs(const NodeState<T>& s, const Families& fam) {
+    const std::size_t nc = m_cand.size();
+    const double cut = m_h * (1.0 + m_cfg.skin), cut2 = cut * cut;
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    std::vector<double> xc[3];
+    for (auto& v : xc) v.resize(nc);
+    for (std::size_t a = 0; a < nc; ++a) {
+      const vec x = pos(s, std::size_t(m_cand[a]));
+      for (int k = 0; k < 3; ++k) {
+        xc[k][a] = double(x[k]);
+        lo[k] = std::min(lo[k], xc[k][a]);
+        hi[k] = std::max(hi[k], xc[k][a]);
+      }
+    }
+    // Cell grid of edge >= cut: a dense grid (counting sort) when it is not
+    // much larger than the candidates, else sorted cell keys (fragments flying
+    // apart make the box huge but the occupied cells few).
+    long long dim[3] = {1, 1, 1};
+    double ncell = 1.0;
+    for (int k = 0; k < 3; ++k) {
+      if (nc > 0) dim[k] = std::max(1LL, (long long)std::floor((hi[k] - lo[k]) / cut) + 1);
+      ncell *= double(dim[k]);
+    }
+    const bool dense = ncell <= 8.0 * double(nc) + 4096.0;
+    std::vector<long long> key(nc);
+    for (std::size_t a = 0; a < nc; ++a) {
+      long long c[3];
+      for (int k = 0; k < 3; ++k) c[k] = std::min(dim[k] - 1, (long long)std::floor((xc[k][a] - lo[k]) / cut));
+      key[a] = c[0] + dim[0] * (c[1] + dim[1] * c[2]);
+    }
+    std::vector<index_t> members(nc);  // candidate slots ordered by cell, then slot
+    std::vector<offset_t> start;        // dense: cell starts
+    std::vector<long long> skey;        // sparse: sorted keys of `members`
+    if (dense) {
+      start.assign(std::size_t(ncell) + 1, 0);
+      for (std::size_t a = 0; a < nc; ++a) ++start[std::size_t(key[a]) + 1];
+      for (std::size_t q = 0; q + 1 < start.size(); ++q) start[q + 1] += start[q];
+      std::vector<offset_t> fill(start.begin(), start.end() - 1);
+      for (std::size_t a = 0; a < nc; ++a) members[std::size_t(fill[std::size_t(key[a])]++)] = index_t(a);
+    } else {
+      for (std::size_t a = 0; a < nc; ++a) members[a] = index_t(a);
+      std::sort(members.begin(), members.end(), [&](index_t p, index_t q) {
+        return key[std::size_t(p)] != key[std::size_t(q)] ? key[std::size_t(p)] < key[std::size_t(q)] : p < q;
+      });
+      skey.resize(nc);
+      for (std::size_t a = 0; a < nc; ++a) skey[a] = key[std::size_t(members[a])];
+    }
+    auto cell_range = [&](long long q) -> std::pair<std::size_t, std::size_t> {
+      if (dense) return {std::size_t(start[std::size_t(q)]), std::size_t(start[std::size_t(q) + 1])};
+      const auto r = std::equal_range(skey.begin(), skey.end(), q);
+      return {std::size_t(r.first - skey.begin()), std::size_t(r.second - skey.begin())};
+    };
+
+    int nt = 1;
+#ifdef _OPENMP
+    if (nc > omp_min_items) nt = omp_get_max_threads();
+#endif
+    struct Block {
+      std::vector<index_t> i, j;
+      std::vector<offset_t> kij, kji;
+    };
+    std::vector<Block> blk(static_cast<std::size_t>(nt));
+#pragma omp parallel num_threads(nt)
+    {
+      int t = 0;
+#ifdef _OPENMP
+      t = omp_get_thread_num();
+#endif
+      const std::size_t b0 = nc * std::size_t(t) / std::size_t(nt), b1 = nc * std::size_t(t + 1) / std::size_t(nt);
+      Block& out = blk[std::size_t(t)];
+      std::vector<index_t> row;
+      for (std::size_t a = b0; a < b1; ++a) {
+        const index_t i = m_cand[a];
+        long long c[3];
+        for (int k = 0; k < 3; ++k) c[k] = std::min(dim[k] - 1, (long long)std::floor((xc[k][a] - lo[k]) / cut));
+        row.clear();
+        for (long long z = std::max(0LL, c[2] - 1); z <= std::min(dim[2] - 1, c[2] + 1); ++z)
+          for (long long y = std::max(0LL, c[1] - 1); y <= std::min(dim[1] - 1, c[1] + 1); ++y)
+            for (long long x = std::max(0LL, c[0] - 1); x <= std::min(dim[0] - 1, c[0] + 1); ++x) {
+              const auto [e0, e1] = cell_range(x + dim[0] * (y + dim[1] * z));
+              for (std::size_t e = e0; e < e1; ++e) {
+                const std::size_t b = std::size_t(members[e]);
+                const index_t j = m_cand[b];
+                if (j <= i) continue;
+                const double dx = xc[0][b] - xc[0][a], dy = xc[1][b] - xc[1][a], dz = xc[2][b] - xc[2][a];
+                if (dx * dx + dy * dy + dz * dz < cut2) row.push_back(j);
+              }
+            }
+        std::sort(row.begin(), row.end());
+        for (index_t j : row) {
+          out.i.push_back(i);
+          out.j.push_back(j);
+          // Bonds of i are a sorted CSR row: binary search for j (and i in j's).
+          offset_t kij = -1, kji = -1;
+          if (s.body[std::size_t(i)] == s.body[std::size_t(j)]) {
+            kij = find_bond(fam, std::size_t(i), j);
+            kji = find_bond(fam, std::size_t(j), i);
+          }
+          out.kij.push_back(kij);
+          out.kji.push_back(kji);
+        }
+      }
+    }
+    std::size_t np = 0;
+    for (const Block& b : blk) np += b.i.size();
+    std::vector<index_t> pi, pj;
+    std::vector<offset_t> kij, kji;
+    pi.reserve(np);
+    pj.reserve(np);
+    kij.reserve(np);
+    kji.reserve(np);
+    for (const Block& b : blk) {
+      pi.insert(pi.end(), b.i.begin(), b.i.end());
+      pj.insert(pj.end(), b.j.begin(), b.j.end());
+      kij.insert(kij.end(), b.kij.begin(), b.kij.end());
+      kji.insert(kji.end(), b.kji.begin(), b.kji.end());
+    }
+    // Carry the tangential history of pairs present in both lists.
+    Field3<T> ft;
+    ft.resize(np);
+    for (std::size_t p = 0, q = 0; p < np && q < m_pi.size(); ++p) {
+      while (q < m_pi.size() && (m_pi[q] < pi[p] || (m_pi[q] == pi[p] && m_pj[q] < pj[p]))) ++q;
+      if (q < m_pi.size() && m_pi[q] == pi[p] && m_pj[q] == pj[p]) set3(ft, p, get3(m_pft, q));
+    }
+    m_pi = std::move(pi);
+    m_pj = std::move(pj);
+    m_kij = std::move(kij);
+    m_kji = std::move(kji);
+    m_pft = std::move(ft);
+    m_pF.resize(np);
+    m_pt.resize(np);
+    // Per-candidate gather rows: entry 2p (+F, node i) or 2p+1 (-F, node j),
+    // in ascending pair order.
+    m_goff.assign(nc + 1, 0);
+    for (std::size_t p = 0; p < np; ++p) {
+      ++m_goff[std::size_t(m_slot[std::size_t(m_pi[p])]) + 1];
+      ++m_goff[std::size_t(m_slot[std::size_t(m_pj[p])]) + 1];
+    }
+    for (std::size_t a = 0; a < nc; ++a) m_goff[a + 1] += m_goff[a];
+    m_gent.resize(2 * np);
+    std::vector<offset_t> fill(m_goff.begin(), m_goff.end() - 1);
+    for (std::size_t p = 0; p < np; ++p) {
+      m_gent[std::size_t(fill[std::size_t(m_slot[std::size_t(m_pi[p])])]++)] = std::int64_t(2 * p);
+      m_gent[std::size_t(fill[std::size_t(m_slot[std::size_t(m_pj[p])])]++)] = std::int64_t(2 * p + 1);
+    }
+  }
+
+  static offset_t find_bond(const Families& fam, std::size_t i, index_t j) {
+    const auto row = fam.row(i);
+    const auto it = std::lower_bound(row.begin(), row.end(), j);
+    return (it != row.end() && *it == j) ? fam.offsets[i] + offset_t(it - row.begin()) : offset_t(-1);
+  }
+
+  // Wall list: candidates closer to the plane than R + skin h, ascending,
+  // with the history of nodes already listed carried over.
+  void build_wall(const NodeState<T>& s, WallData& w) {
+    const Vec3d p = w.wall.point + w.disp, nrm = w.wall.normal;
+    const double reach = m_R + m_cfg.skin * m_h;
+    std::vector<index_t> nodes;
+    for (index_t i : m_cand)
+      if ((pos(s, std::size_t(i)).template cast<double>() - p).dot(nrm) < reach) nodes.push_back(i);
+    Field3<T> ft;
+    ft.resize(nodes.size());
+    for (std::size_t a = 0, q = 0; a < nodes.size() && q < w.nodes.size(); ++a) {
+      while (q < w.nodes.size() && w.nodes[q] < nodes[a]) ++q;
+      if (q < w.nodes.size() && w.nodes[q] == nodes[a]) set3(ft, a, get3(w.ft, q));
+    }
+    w.nodes = std::move(nodes);
+    w.ft = std::move(ft);
+    w.F.resize(w.nodes.size());
+    w.tq.resize(w.nodes.size());
+    w.disp_build = w.disp;
+  }
+
+  // ------------------------------------------------------------ evaluation
+
+  std::size_t eval_wall(const NodeState<T>& s, WallData& w, const Law& law, T dt) {
+    const Vec3d p = w.wall.point + w.disp;
+    const vec nrm = w.wall.normal.template cast<T>(), vw = w.wall.velocity.template cast<T>();
+    const std::size_t m = w.nodes.size();
+    const T R = T(m_R);
+    std::size_t active = 0;
+#pragma omp parallel for if (m > detail::omp_min_items) schedule(static) reduction(+ : active)
+    for (std::size_t a = 0; a < m; ++a) {
+      const std::size_t i = std::size_t(w.nodes[a]);
+      // Distance in double: the wall point is absolute, far from the node's
+      // reference position in float.
+      const double gap = (Vec3d(double(s.X.x[i]) + double(s.u.x[i]), double(s.X.y[i]) + double(s.u.y[i]),
+                                double(s.X.z[i]) + double(s.u.z[i])) -
+                          p)
+                             .dot(w.wall.normal);
+      const T dn = T(m_R - gap);
+      if (!(dn > T(0))) {
+        set3(w.ft, a, vec::Zero());
+        set3(w.F, a, vec::Zero());
+        set3(w.tq, a, vec::Zero());
+        continue;
+      }
+      const vec om(m_omega.x[i], m_omega.y[i], m_omega.z[i]);
+      const vec vrel = vec(s.v.x[i], s.v.y[i], s.v.z[i]) - vw - R * om.cross(nrm);
+      vec ft = get3(w.ft, a);
+      const vec F = law.force(w.pairs[std::size_t(m_class[i])], R, s.mass[i], dn, nrm, vrel, dt, ft);
+      set3(w.ft, a, ft);
+      set3(w.F, a, F);
+      set3(w.tq, a, vec(-nrm.cross(F)));
+      ++active;
+    }
+    return active;
+  }
+
+  // Per-node sums in a fixed order (pairs ascending, then walls in order),
+  // then the contact forces are added to the node forces.
+  void gather(NodeState<T>& s) {
+    const std::size_t nc = m_cand.size();
+    const T R = T(m_R);
+#pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
+    for (std::size_t a = 0; a < nc; ++a) {
+      const std::size_t i = std::size_t(m_cand[a]);
+      vec F = vec::Zero(), t = vec::Zero();
+      for (offset_t e = m_goff[a]; e < m_goff[a + 1]; ++e) {
+        const std::int64_t g = m_gent[std::size_t(e)];
+        const std::size_t p = std::size_t(g >> 1);
+        if (g & 1) F -= get3(m_pF, p);
+        else F += get3(m_pF, p);
+        t += get3(m_pt, p);
+      }
+      set3(m_fc, i, F);
+      set3(m_tq, i, vec(R * t));
+    }
+    for (WallData& w : m_walls) {
+      const std::size_t m = w.nodes.size();
+#pragma omp parallel for if (m > detail::omp_min_items) schedule(static)
+      for (std::size_t a = 0; a < m; ++a) {
+        const std::size_t i = std::size_t(w.nodes[a]);
+        set3(m_fc, i, vec(get3(m_fc, i) + get3(w.F, a)));
+        set3(m_tq, i, vec(get3(m_tq, i) + R * get3(w.tq, a)));
+      }
+      Vec3d f = Vec3d::Zero();
+      for (std::size_t a = 0; a < m; ++a) f -= get3(w.F, a).template cast<double>();
+      w.force = f;
+    }
+#pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
+    for (std::size_t a = 0; a < nc; ++a) {
+      const std::size_t i = std::size_t(m_cand[a]);
+      s.f.x[i] += m_fc.x[i];
+      s.f.y[i] += m_fc.y[i];
+      s.f.z[i] += m_fc.z[i];
+    }
+  }
+
+  ContactConfig m_cfg;
+  double m_h = 0.0, m_R = 0.0;
+  int m_interior = 0;
+  std::vector<Material> m_mats;
+  std::vector<int> m_body_class;
+  std::vector<int> m_class;
+  std::vector<pair_type> m_pairs;
+  std::vector<WallData> m_walls;
+  // candidates
+  std::vector<std::uint8_t> m_is_cand;
+  std::vector<index_t> m_cand;
+  std::vector<index_t> m_slot;
+  Field3<T> m_x0;
+  bool m_built = false;
+  long long m_rebuilds = 0;
+  // node-node pairs
+  std::vector<index_t> m_pi, m_pj;
+  std::vector<offset_t> m_kij, m_kji;
+  Field3<T> m_pft, m_pF, m_pt;
+  std::vector<offset_t> m_goff;
+  std::vector<std::int64_t> m_gent;
+  // per node
+  Field3<T> m_fc, m_tq, m_omega;
+  std::size_t m_active = 0;
+  T m_hist_dt = T(0);
+  double m_dt_contact = 0.0, m_dt_rayleigh = 0.0;
+};
+
+}  // namespace detail
+}  // namespace pdem
