@@ -4,6 +4,7 @@
 // resume keeps exactly the entries up to the checkpoint time.
 
 #include <pdem/io/pvd.hpp>
+#include <pdem/io/vtu.hpp>
 
 #include <doctest/doctest.h>
 
@@ -12,6 +13,7 @@
 #include <fstream>
 #include <limits>
 #include <random>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -238,4 +240,46 @@ TEST_CASE("PvdSeries: errors name the file and leave the index valid")
     // A directory that cannot be created (its parent is a regular file).
     CHECK_THROWS_WITH_AS(pdem::io::PvdSeries(dir.path / "a.vtu" / "sub", "run"), doctest::Contains("a.vtu"),
                          std::runtime_error);
+}
+
+TEST_CASE("PvdSeries + write_vtu: ParaView's own PVD reader sees the times, points and fields (when pvbatch exists)")
+{
+    if (std::system("command -v pvbatch >/dev/null 2>&1") != 0) {
+        MESSAGE("pvbatch (ParaView) not found: ParaView cross-check skipped");
+        return;
+    }
+    const TempDir dir("paraview");
+    const std::size_t n = 64;
+    pdem::io::PvdSeries series(dir.path, "run");
+    const std::vector<double> times = {0.0, 1e-4, 2.5e-4};
+    for (std::size_t f = 0; f < times.size(); ++f) {
+        std::vector<float> x(n), y(n), z(n), damage(n);
+        std::vector<double> sxx(n, 1e6), syy(n, 2e6), szz(n, 3e6 + static_cast<double>(f) * 1e6), zero(n, 0.0);
+        for (std::size_t i = 0; i < n; ++i) {
+            x[i] = static_cast<float>(i % 8);
+            y[i] = static_cast<float>(i / 8);
+            damage[i] = static_cast<float>(f) / 2.f;
+        }
+        pdem::io::PointData<float> frame;
+        frame.set_points(x, y, z).add_scalar("damage", damage).add_tensor("stress", sxx, syy, szz, zero, zero, zero);
+        const fs::path file = dir.path / ("run_" + std::to_string(f) + ".vtu");
+        pdem::io::write_vtu(file, frame);
+        series.add(times[f], file);
+    }
+    const fs::path script = dir.path / "check.py";
+    std::ofstream(script) << "import sys\n"
+                             "from paraview.simple import *\n"
+                             "r = PVDReader(FileName=sys.argv[1])\n"
+                             "assert list(r.TimestepValues) == [0.0, 1e-4, 2.5e-4], r.TimestepValues\n"
+                             "r.UpdatePipeline(2.5e-4)\n"
+                             "i = r.GetDataInformation()\n"
+                             "assert i.GetNumberOfPoints() == 64 and i.GetNumberOfCells() == 64\n"
+                             "assert r.PointData['damage'].GetRange() == (1.0, 1.0)\n"
+                             "c = Calculator(Input=r, ResultArrayName='szz', Function='stress_ZZ')\n"
+                             "c.UpdatePipeline(2.5e-4)\n"
+                             "assert c.PointData['szz'].GetRange() == (5e6, 5e6), c.PointData['szz'].GetRange()\n"
+                             "print('paraview ok')\n";
+    const std::string command = "pvbatch --force-offscreen-rendering '" + script.string() + "' '" +
+                                series.path().string() + "' >/dev/null";
+    CHECK(std::system(command.c_str()) == 0);
 }
