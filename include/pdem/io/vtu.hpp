@@ -44,7 +44,7 @@ enum class VtuEncoding {
     /// UInt64 byte count. Compact and fast; the default.
     raw_binary,
     /// Inline decimal text, shortest round-trip (`std::to_chars`). For
-    /// debugging and diffing; about 3x larger and much slower.
+    /// debugging and diffing; up to 3x larger and about 10x slower.
     ascii,
 };
 
