@@ -22,6 +22,7 @@
 
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/velocity_verlet.hpp>
+#include <pdem/integrate/adaptive_dynamic_relaxation.hpp>
 
 #include <pdem/contact/no_contact.hpp>
 #include <pdem/contact/wall.hpp>

@@ -207,13 +207,20 @@ public:
   index_t stable_dt_node() const noexcept { return m_dt_crit_node; }
   /// Time step in use [s].
   double dt() const noexcept { return m_dt; }
+  /// True when the integrator is stable for any dt (it declares
+  /// `static constexpr bool unconditionally_stable = true`, e.g. dynamic
+  /// relaxation, whose fictitious densities follow the stiffness): the
+  /// explicit estimate stable_dt() then neither warns nor refuses.
+  static constexpr bool integrator_unconditionally_stable = requires { requires Integ::unconditionally_stable; };
+
   /// Sets the time step [s] (0 = dt_safety * stable_dt()); warns (or throws
-  /// with strict_dt) when it exceeds the stable estimate.
+  /// with strict_dt) when it exceeds the stable estimate, unless the
+  /// integrator is unconditionally stable.
   void set_time_step(double dt) {
     detail::require(std::isfinite(dt) && dt >= 0.0, "dt", dt, "must be finite and >= 0 (0 = automatic)");
     const double dt_stable = stable_dt();
     if (dt == 0.0) dt = m_cfg.dt_safety * dt_stable;
-    if (dt > dt_stable) {
+    if (!integrator_unconditionally_stable && dt > dt_stable) {
       std::ostringstream os;
       os << "pdem: dt = " << dt << " s is above the stable estimate " << dt_stable << " s (ratio "
          << dt / dt_stable << ", " << to_string(stable_dt_limit()) << " limit";
@@ -522,6 +529,15 @@ public:
   void set_clock(long long step, double time) {
     m_step = step;
     m_time = time;
+  }
+  /// Reference weight of bond `k` (an index into families().neighbors) of
+  /// node `i`: V_j times the partial-volume weight beta(|xi|) and the
+  /// surface-correction factor in use [m^3]. The bond's force on i is
+  /// V_i f(s) M times this; integrators use it for stiffness estimates.
+  double reference_bond_weight(std::size_t i, std::size_t k) const {
+    const index_t j = m_fam.neighbors[k];
+    return double(m_state.volume[std::size_t(j)]) * m_horizon.weight(ref_length(i, j)) *
+           surface_factor(i, std::size_t(j));
   }
   /// Bytes of bond storage per directed bond (neighbour index + history,
   /// plus the row offsets amortised).
