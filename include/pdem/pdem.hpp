@@ -30,3 +30,10 @@
 #include <pdem/contact/contact_engine.hpp>
 
 #include <pdem/solver.hpp>
+
+#include <pdem/io/csv.hpp>
+#include <pdem/io/pvd.hpp>
+#include <pdem/io/vtu.hpp>
+#include <pdem/io/plot.hpp>
+#include <pdem/io/recorder.hpp>
+#include <pdem/io/checkpoint.hpp>

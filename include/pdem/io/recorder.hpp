@@ -49,6 +49,10 @@ public:
     } else {
       throw std::runtime_error("pdem: output directory '" + m_dir.string() + "' is not writable");
     }
+    // On resume, rows and frames written after the checkpoint belong to a
+    // future that is about to be recomputed: drop them.
+    if (append && std::filesystem::exists(m_dir / (m_name + ".csv")))
+      truncate_after(m_dir / (m_name + ".csv"), double(solver.step_count()));
     if (append && std::filesystem::exists(m_dir / (m_name + ".pvd")))
       m_pvd.emplace(PvdSeries::resume(m_dir, m_name, solver.time()));
     else
