@@ -1,0 +1,214 @@
+#pragma once
+/// What the two paper drivers (dc_test, crushable_stack) share: the common
+/// options (resolution, time step, rate, precision, threads, output
+/// directory, material overrides), the material and bond law they build,
+/// the output directory check, and the main() skeleton that turns bad
+/// options into a usage message and a non-zero exit.
+
+#include "cli.hpp"
+#include "json.hpp"
+
+#include <pdem/pdem.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace pdem::examples {
+
+/// Material parameters of the paper's compacted clay (MODEL.md 2.2, 5) and
+/// the contact constants the paper leaves open (this library's defaults).
+struct MaterialOptions {
+  double E = 4.5e6;           ///< Young's modulus [Pa] (paper)
+  double sigma_u = 18e3;      ///< bond-law tensile strength [Pa] (paper)
+  double Gf = 12.0;           ///< fracture energy [J/m^2] (paper)
+  double rho = 1900.0;        ///< density [kg/m^3] (not in the paper; MODEL.md 5)
+  double nu = 0.25;           ///< contact Poisson ratio [-] (not in the paper)
+  double restitution = 0.5;   ///< contact restitution [-] (not in the paper)
+  double friction = 0.5;      ///< node-node Coulomb friction [-] (not in the paper)
+  double wall_friction = 0.5; ///< wall-node friction [-] (DC: not in the paper; stack: 0)
+  /// Micromodulus calibration: "continuum" c = 12 E / (pi delta^4), the
+  /// value the paper's figures imply (c = 5.70e17 N/m^6 at h = D/64), or
+  /// "lattice" (reproduces E on the cubic lattice, MODEL.md 2).
+  std::string calibration = "continuum";
+};
+
+/// Options every driver has.
+struct RunOptions {
+  int resolution = 24;          ///< nodes across the disc diameter [-]
+  double dt = 0.0;              ///< time step [s]; 0 = dt_safety x stable estimate
+  double dt_safety = 0.8;       ///< fraction of the stable time step [-]
+  double rate = 0.0;            ///< wall speed [m/s]
+  std::string precision = "double";
+  int threads = 0;              ///< OpenMP threads; 0 = all
+  std::string out;              ///< output directory
+  MaterialOptions mat;
+  bool dt_given = false, dt_safety_given = false;
+};
+
+inline bool positive(double v) { return v > 0.0; }
+inline bool non_negative(double v) { return v >= 0.0; }
+
+/// Registers the common options on `cli`.
+inline void add_common_options(Cli& cli, RunOptions& o, const std::string& rate_help) {
+  cli.integer("resolution", o.resolution, "nodes across the 50 mm diameter; h = D/N (the paper: 64)",
+              [](int n) { return n >= 8 && n <= 400; }, "must be an integer in [8, 400]");
+  cli.add("dt", "SECONDS", "time step [s]; default: dt-safety x the solver's stable estimate", "auto",
+          [&o](std::string_view t) {
+            o.dt = parse_double("dt", t);
+            if (!(o.dt > 0.0)) throw UsageError("option --dt = " + std::string(t) + ": must be > 0");
+            o.dt_given = true;
+          });
+  cli.add("dt-safety", "F", "time step as a fraction of the stable estimate, in (0, 1]", format_number(o.dt_safety),
+          [&o](std::string_view t) {
+            o.dt_safety = parse_double("dt-safety", t);
+            if (!(o.dt_safety > 0.0 && o.dt_safety <= 1.0))
+              throw UsageError("option --dt-safety = " + std::string(t) + ": must lie in (0, 1]");
+            o.dt_safety_given = true;
+          });
+  cli.number("rate", o.rate, rate_help, positive, "must be > 0");
+  cli.choice("precision", o.precision, "floating-point type of the solver state", {"float", "double"});
+  cli.integer("threads", o.threads, "OpenMP threads (0: all available)", [](int n) { return n >= 0; },
+              "must be >= 0");
+  cli.choice("out", o.out, "output directory (created if missing)", {});
+  cli.number("E", o.mat.E, "Young's modulus [Pa]", positive, "must be > 0");
+  cli.number("sigma-u", o.mat.sigma_u, "tensile strength of the bond law [Pa] (s1 = sigma_u / E)", positive,
+             "must be > 0");
+  cli.number("Gf", o.mat.Gf, "fracture energy [J/m^2] (sets the breaking stretch sc)", positive, "must be > 0");
+  cli.number("rho", o.mat.rho, "density [kg/m^3] (the paper gives none)", positive, "must be > 0");
+  cli.number("nu", o.mat.nu, "Poisson ratio of the Hertz-Mindlin contact [-]",
+             [](double v) { return v > -1.0 && v < 0.5; }, "must lie in (-1, 0.5)");
+  cli.number("restitution", o.mat.restitution, "contact coefficient of restitution [-]",
+             [](double v) { return v > 0.0 && v <= 1.0; }, "must lie in (0, 1]");
+  cli.number("friction", o.mat.friction, "Coulomb friction between nodes (fragments) [-]", non_negative,
+             "must be >= 0");
+  cli.number("wall-friction", o.mat.wall_friction, "Coulomb friction between nodes and walls [-]", non_negative,
+             "must be >= 0");
+  cli.choice("calibration", o.mat.calibration,
+             "micromodulus: continuum 12E/(pi delta^4) as the paper, or lattice (exact E on the cubic lattice)",
+             {"continuum", "lattice"});
+}
+
+/// Checks option combinations the table cannot.
+inline void check_common(const RunOptions& o) {
+  if (o.dt_given && o.dt_safety_given) throw UsageError("give --dt or --dt-safety, not both");
+}
+
+/// The disc material (density and contact constants).
+inline Material make_material(const MaterialOptions& m) {
+  Material mat;
+  mat.E = m.E;
+  mat.rho = m.rho;
+  mat.nu = m.nu;
+  mat.restitution = m.restitution;
+  mat.friction = m.friction;
+  return mat;
+}
+
+/// The paper's bond law: bilinear softening from (E, sigma_u, Gf) with
+/// delta = 3h (MODEL.md 2.2).
+template <class T>
+BilinearSoftening<T> make_law(const MaterialOptions& m, double h) {
+  const Horizon hz(h, 3.0);
+  return BilinearSoftening<T>::from_material(m.E, m.sigma_u, m.Gf, hz,
+                                             m.calibration == "lattice" ? Calibration::lattice
+                                                                        : Calibration::continuum);
+}
+
+/// Sets the OpenMP thread count (0 = leave the default). Returns the count in use.
+inline int set_threads(int n) {
+#ifdef _OPENMP
+  if (n > 0) omp_set_num_threads(n);
+  return omp_get_max_threads();
+#else
+  (void)n;
+  return 1;
+#endif
+}
+
+/// Creates `dir` and checks that a file can be written in it. Throws
+/// std::runtime_error with a message naming the directory otherwise.
+inline std::filesystem::path prepare_output_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const fs::path p(dir);
+  std::error_code ec;
+  fs::create_directories(p, ec);
+  if (ec || !fs::is_directory(p))
+    throw std::runtime_error("cannot create the output directory '" + dir + "'" +
+                             (ec ? ": " + ec.message() : std::string(": a file of that name exists")));
+  const fs::path probe = p / ".pdem_write_probe";
+  std::FILE* f = std::fopen(probe.string().c_str(), "w");
+  if (!f) throw std::runtime_error("the output directory '" + dir + "' is not writable");
+  std::fclose(f);
+  fs::remove(probe, ec);
+  return p;
+}
+
+/// Every parameter of a run, for summary.json.
+inline Json parameters_json(const RunOptions& o, double h, double dt, double stable_dt, int threads) {
+  Json p = Json::object();
+  p.set("resolution", o.resolution);
+  p.set("h_m", h);
+  p.set("horizon_m", 3.0 * h);
+  p.set("m_ratio", 3.0);
+  p.set("dt_s", dt);
+  p.set("stable_dt_s", stable_dt);
+  p.set("dt_safety", o.dt_given ? dt / stable_dt : o.dt_safety);
+  p.set("rate_m_per_s", o.rate);
+  p.set("precision", o.precision);
+  p.set("threads", threads);
+  p.set("E_Pa", o.mat.E);
+  p.set("sigma_u_Pa", o.mat.sigma_u);
+  p.set("Gf_J_per_m2", o.mat.Gf);
+  p.set("rho_kg_per_m3", o.mat.rho);
+  p.set("nu", o.mat.nu);
+  p.set("restitution", o.mat.restitution);
+  p.set("friction", o.mat.friction);
+  p.set("wall_friction", o.mat.wall_friction);
+  p.set("calibration", o.mat.calibration);
+  p.set("gravity_m_per_s2", -9.81);
+  return p;
+}
+
+/// The command line as one string (for summary.json).
+inline std::string command_line(int argc, const char* const* argv) {
+  std::string s;
+  for (int k = 0; k < argc; ++k) {
+    if (k > 0) s.push_back(' ');
+    s.append(argv[k]);
+  }
+  return s;
+}
+
+/// main() of a driver: parses `cli` (usage + exit 2 on a bad option,
+/// usage + exit 0 on --help), runs `check()` for option combinations, then
+/// `run()`, turning an exception into a message and exit 1.
+template <class Check, class Run>
+int driver_main(Cli& cli, int argc, const char* const* argv, Check&& check, Run&& run) {
+  try {
+    if (!cli.parse(argc, argv)) {
+      std::cout << cli.usage();
+      return 0;
+    }
+    check();
+  } catch (const UsageError& e) {
+    std::cerr << cli.program() << ": " << e.what() << "\n\n" << cli.usage();
+    return 2;
+  }
+  try {
+    return run();
+  } catch (const std::exception& e) {
+    std::cerr << cli.program() << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace pdem::examples

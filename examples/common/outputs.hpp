@@ -1,0 +1,117 @@
+#pragma once
+/// Output helpers shared by the drivers: the mid-plane section image of a
+/// node field, cheap per-body bond counts, and a rolling VTU snapshot.
+
+#include <pdem/io/plot.hpp>
+#include <pdem/io/recorder.hpp>
+#include <pdem/pdem.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace pdem::examples {
+
+/// The nodes of the lattice layer whose reference y is nearest to `y0`
+/// (ties go to the positive side): the disc's mid-plane section.
+template <class S>
+std::vector<std::size_t> mid_plane_nodes(const S& s, double y0 = 0.0) {
+  const auto& X = s.state().X;
+  const double tol = 1e-6 * s.h();
+  double dmin = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < s.num_nodes(); ++i) dmin = std::min(dmin, std::abs(double(X.y[i]) - y0));
+  bool positive_side = false;
+  for (std::size_t i = 0; i < s.num_nodes(); ++i)
+    positive_side = positive_side || std::abs(double(X.y[i]) - y0 - dmin) <= tol;
+  const double best = positive_side ? dmin : -dmin;
+  std::vector<std::size_t> nodes;
+  for (std::size_t i = 0; i < s.num_nodes(); ++i)
+    if (std::abs(double(X.y[i]) - y0 - best) < 0.25 * s.h()) nodes.push_back(i);
+  return nodes;
+}
+
+/// A field on the mid-plane section: deformed x and z [m] and the value.
+struct Section {
+  std::vector<double> x, z, value;
+  double y = 0.0;  ///< reference y of the layer [m]
+};
+
+/// Extracts `value` (one per node) on `nodes`, at the deformed positions.
+template <class S, class V>
+Section take_section(const S& s, const std::vector<std::size_t>& nodes, const V& value) {
+  Section sec;
+  const auto& st = s.state();
+  for (std::size_t i : nodes) {
+    sec.x.push_back(double(st.X.x[i]) + double(st.u.x[i]));
+    sec.z.push_back(double(st.X.z[i]) + double(st.u.z[i]));
+    sec.value.push_back(double(value[i]));
+  }
+  if (!nodes.empty()) sec.y = double(st.X.y[nodes.front()]);
+  return sec;
+}
+
+/// Writes a section as a PNG (with its gnuplot script and data beside it).
+/// Returns false (and says why on stderr) when gnuplot is unavailable.
+inline bool write_section_png(const std::filesystem::path& png, const Section& sec, const std::string& title,
+                              const std::string& value_label, double vmin, double vmax, double h,
+                              const std::string& palette = {}) {
+  io::FieldPlotOptions o;
+  o.title = title;
+  o.a_label = "x [m]";
+  o.b_label = "z [m]";
+  o.value_label = value_label;
+  o.value_min = vmin;
+  o.value_max = vmax;
+  o.cell_size = h;
+  o.point_size = 0.0;
+  if (!palette.empty()) o.palette = palette;
+  return io::write_field_png(png, sec.x, sec.z, sec.value, o);
+}
+
+/// Broken directed bonds of the nodes [first, first + count) (cheap: no
+/// energy, unlike Solver::diagnostics()).
+template <class S>
+long long broken_bonds(const S& s, std::size_t first, std::size_t count) {
+  using Law = typename S::law_type;
+  const auto& off = s.families().offsets;
+  const auto& hist = s.bond_history();
+  long long n = 0;
+  const auto k0 = std::size_t(off[first]), k1 = std::size_t(off[first + count]);
+#pragma omp parallel for reduction(+ : n) schedule(static)
+  for (std::size_t k = k0; k < k1; ++k) n += Law::is_broken(hist[k]) ? 1 : 0;
+  return n;
+}
+
+/// Directed bonds of the nodes [first, first + count).
+template <class S>
+long long bond_count(const S& s, std::size_t first, std::size_t count) {
+  const auto& off = s.families().offsets;
+  return (long long)(off[first + count] - off[first]);
+}
+
+/// Translational kinetic energy [J] (cheap: no bond loop).
+template <class S>
+double kinetic_energy(const S& s) {
+  const auto& st = s.state();
+  double e = 0.0;
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    const double vx = st.v.x[i], vy = st.v.y[i], vz = st.v.z[i];
+    e += 0.5 * double(st.mass[i]) * (vx * vx + vy * vy + vz * vz);
+  }
+  return e;
+}
+
+/// A snapshot series of one frame that is replaced each time: `name.pvd`
+/// indexes exactly one `name_<tag>.vtu`, the latest written (e.g. the state
+/// at the running peak, or the last state before a crack).
+template <class S>
+std::filesystem::path replace_snapshot(const S& s, const std::filesystem::path& dir, const std::string& name,
+                                       const std::string& tag) {
+  io::Recorder<S> r(s, dir, name);  // starts name.pvd afresh
+  return r.snapshot(tag);
+}
+
+}  // namespace pdem::examples

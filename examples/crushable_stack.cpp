@@ -1,0 +1,373 @@
+/// crushable_stack: compressive failure of three crushable compacted-clay
+/// discs stacked in lower, middle and upper layers, crushed by the upper
+/// wall (MODEL.md 5.2; Fukumoto & Shimbo, PD-DEM for compacted clay,
+/// section 4).
+///
+///   ./build/examples/crushable_stack --out out/stack
+///
+/// Three copies of the DC disc without its pre-crack (D = 50 mm, t = 25 mm,
+/// axis along y) rest on each other, centred at z = 25, 75 and 125 mm. The
+/// bottom wall (z = 0) is fixed; the top wall starts at z = 150 mm and moves
+/// down at --rate (0.05 m/s) to z = 100 mm; both walls are frictionless, as
+/// in the paper; gravity acts along -z.
+///
+/// "An object cracks" is defined here as: its broken-bond fraction (broken
+/// directed bonds / all directed bonds of that disc) first exceeds
+/// --crack-threshold (0.1 %). A splitting crack across one disc breaks a
+/// few percent of its bonds, so 0.1 % marks the start of a crack, not a few
+/// isolated broken bonds under a contact.
+///
+/// Outputs in --out: wall_force.csv/.png (force and per-object damage
+/// against wall displacement), stack.csv (energies, time series), stack.pvd
+/// + stack_*.vtu (initial, 10..50 mm), damage_<tag>.png (mid-plane y = 0),
+/// before_crack.pvd + before_crack_state.vtu (the last rolling snapshot
+/// before the first crack) with sigma_xx/sigma_yy mid-plane PNGs, and
+/// summary.json (which object cracks first, at what displacement).
+
+#include "common/driver.hpp"
+#include "common/outputs.hpp"
+#include "common/progress.hpp"
+#include "common/scenes.hpp"
+
+#include <pdem/io/csv.hpp>
+#include <pdem/io/plot.hpp>
+#include <pdem/io/recorder.hpp>
+#include <pdem/pdem.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace pdem;
+using namespace pdem::examples;
+
+/// Default resolution: about 5 minutes on the 2-core development machine
+/// (docs/validation.md).
+constexpr int default_resolution = 16;
+
+struct StackOptions {
+  RunOptions run;
+  double travel = 0.050;            ///< top wall travel [m] (paper: 150 -> 100 mm)
+  double crack_threshold = 0.001;   ///< broken-bond fraction that defines "cracked" [-]
+};
+
+/// The paper's snapshot displacements (Figure 7) [m].
+constexpr double snapshot_displacements[] = {0.010, 0.020, 0.030, 0.040, 0.050};
+
+template <class T>
+int run_stack(const StackOptions& o, int argc, const char* const* argv) {
+  using S = Solver<BilinearSoftening<T>, HertzMindlin<T>>;
+  const auto t_start = std::chrono::steady_clock::now();
+  const int threads = set_threads(o.run.threads);
+  const auto out = prepare_output_dir(o.run.out);
+
+  DiscGeometry g;
+  g.resolution = o.run.resolution;
+  const Material mat = make_material(o.run.mat);
+  const StackScene st = make_stack_scene(g, mat);
+  const double h = g.h(), D = g.diameter;
+  const auto law = make_law<T>(o.run.mat, h);
+
+  SolverConfig cfg;
+  cfg.gravity = Vec3d(0.0, 0.0, -9.81);
+  cfg.dt = o.run.dt_given ? o.run.dt : 0.0;
+  cfg.dt_safety = o.run.dt_safety;
+  S s(st.scene, law, cfg);
+  const int bottom = s.add_wall(Wall{.point = Vec3d(0.0, 0.0, st.lower_wall_z()),
+                                     .normal = Vec3d(0.0, 0.0, 1.0),
+                                     .velocity = Vec3d::Zero(),
+                                     .friction = o.run.mat.wall_friction,
+                                     .name = "bottom"});
+  const int top = s.add_wall(Wall{.point = Vec3d(0.0, 0.0, st.upper_wall_z()),
+                                  .normal = Vec3d(0.0, 0.0, -1.0),
+                                  .velocity = Vec3d(0.0, 0.0, -o.run.rate),
+                                  .friction = o.run.mat.wall_friction,
+                                  .name = "top"});
+  s.set_time_step(cfg.dt);
+
+  const double dt = s.dt();
+  const long long n_steps = (long long)std::ceil(o.travel / (o.run.rate * dt));
+  const long long rec_every = std::max<long long>(1, n_steps / 2000);
+  const long long series_every = std::max<long long>(1, n_steps / 400);
+  const long long roll_every = std::max<long long>(rec_every, n_steps / 400);  // rolling pre-crack snapshot
+
+  const auto& bodies = s.bodies();
+  const std::size_t nb = bodies.size();
+  std::vector<long long> body_bonds(nb), body_broken(nb, 0);
+  for (std::size_t b = 0; b < nb; ++b) body_bonds[b] = bond_count(s, std::size_t(bodies[b].first), std::size_t(bodies[b].count));
+
+  auto top_force = [&] { return -s.wall_force(top).dot(Vec3d(0.0, 0.0, -1.0)); };
+  auto bottom_force = [&] { return -s.wall_force(bottom).dot(Vec3d(0.0, 0.0, 1.0)); };
+  auto displacement = [&] { return s.wall_displacement(top); };
+  auto count_broken = [&] {
+    for (std::size_t b = 0; b < nb; ++b)
+      body_broken[b] = broken_bonds(s, std::size_t(bodies[b].first), std::size_t(bodies[b].count));
+  };
+  auto fraction = [&](std::size_t b) { return double(body_broken[b]) / double(std::max<long long>(1, body_bonds[b])); };
+
+  std::printf("crushable_stack: 3 discs D = %g mm, t = %g mm, resolution %d (h = %.4g mm), %s, %d thread(s)\n", 1e3 * D,
+              1e3 * g.thickness, g.resolution, 1e3 * h, o.run.precision.c_str(), threads);
+  std::printf("crushable_stack: %zu nodes, %zu bonds; walls at z = %.4g and %.4g mm\n", s.num_nodes(), s.num_bonds(),
+              1e3 * st.lower_wall_z(), 1e3 * st.upper_wall_z());
+  std::printf("crushable_stack: dt = %.4g s (stable estimate %.4g s), %lld steps for %.1f mm at %g m/s -> %s\n", dt,
+              s.stable_dt(), n_steps, 1e3 * o.travel, o.run.rate, out.string().c_str());
+  std::fflush(stdout);
+
+  io::Recorder<S> rec(s, out, "stack");
+  rec.add_column("wall_displacement_m", displacement);
+  rec.add_column("top_wall_force_N", top_force);
+  rec.add_column("bottom_wall_force_N", bottom_force);
+  rec.add_column("contacts", [&] { return double(s.num_contacts()); });
+  std::vector<std::string> cols = {"wall_displacement_m", "top_wall_force_N", "bottom_wall_force_N"};
+  for (const auto& b : bodies) cols.push_back("broken_fraction_" + b.name);
+  cols.insert(cols.end(), {"kinetic_energy_J", "time_s", "contacts"});
+  io::CsvSeries curve(out / "wall_force.csv", cols);
+  auto curve_row = [&] {
+    std::vector<double> r = {displacement(), top_force(), bottom_force()};
+    for (std::size_t b = 0; b < nb; ++b) r.push_back(fraction(b));
+    r.insert(r.end(), {kinetic_energy(s), s.time(), double(s.num_contacts())});
+    curve.row(std::span<const double>(r));
+  };
+
+  const auto section_nodes = mid_plane_nodes(s, 0.0);
+  std::vector<Json> snap_list;
+  auto snapshot = [&](const std::string& tag, const std::string& title) {
+    const auto file = rec.snapshot(tag);
+    const auto png = out / ("damage_" + tag + ".png");
+    write_section_png(png, take_section(s, section_nodes, s.damage()), title, "damage [-]", 0.0, 1.0, h);
+    Json e = Json::object();
+    e.set("tag", tag);
+    e.set("wall_displacement_m", displacement());
+    e.set("top_wall_force_N", top_force());
+    e.set("time_s", s.time());
+    e.set("step", s.step_count());
+    e.set("vtu", file.filename().string());
+    e.set("png", png.filename().string());
+    snap_list.push_back(e);
+  };
+
+  // Crack bookkeeping.
+  std::vector<double> crack_disp(nb, NAN), first_break_disp(nb, NAN);
+  int first_cracked = -1;
+  // Rolling snapshot before the first crack: written every roll_every steps
+  // while no disc has cracked; the last one is the state "just before".
+  Section before_xx, before_yy, before_phi;
+  double before_disp = NAN, before_time = NAN;
+  long long before_step = -1;
+  auto roll = [&] {
+    replace_snapshot(s, out, "before_crack", "state");
+    const auto sig = s.stress();
+    before_xx = take_section(s, section_nodes, sig[0]);
+    before_yy = take_section(s, section_nodes, sig[1]);
+    before_phi = take_section(s, section_nodes, s.damage());
+    before_disp = displacement();
+    before_time = s.time();
+    before_step = s.step_count();
+  };
+
+  const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  auto wall_time = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  double peak_force = 0.0, peak_force_disp = 0.0;
+
+  auto write_summary = [&](const std::string& status) {
+    Json j = Json::object();
+    j.set("scene", "crushable_stack");
+    j.set("status", status);
+    j.set("pdem_version", version_string);
+    j.set("command", command_line(argc, argv));
+    Json crack = Json::object();
+    crack.set("definition", "an object cracks when its broken-bond fraction first exceeds crack_threshold");
+    crack.set("crack_threshold", o.crack_threshold);
+    crack.set("first_object", first_cracked >= 0 ? Json(bodies[std::size_t(first_cracked)].name) : Json());
+    crack.set("first_crack_wall_displacement_m", first_cracked >= 0 ? crack_disp[std::size_t(first_cracked)] : NAN);
+    Json per = Json::object();
+    Json order = Json::Array{};
+    std::vector<std::size_t> idx;
+    for (std::size_t b = 0; b < nb; ++b) {
+      Json e = Json::object();
+      e.set("crack_wall_displacement_m", crack_disp[b]);
+      e.set("first_broken_bond_wall_displacement_m", first_break_disp[b]);
+      e.set("broken_fraction", fraction(b));
+      e.set("bonds", body_bonds[b]);
+      e.set("nodes", bodies[b].count);
+      per.set(bodies[b].name, e);
+      if (std::isfinite(crack_disp[b])) idx.push_back(b);
+    }
+    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return crack_disp[a] < crack_disp[b]; });
+    Json::Array ord;
+    for (std::size_t b : idx) ord.push_back(bodies[b].name);
+    crack.set("order", Json(ord));
+    crack.set("objects", per);
+    j.set("crack", crack);
+    Json before = Json::object();
+    before.set("wall_displacement_m", before_disp);
+    before.set("time_s", before_time);
+    before.set("step", before_step);
+    before.set("vtu", "before_crack_state.vtu");
+    before.set("png_sigma_xx", "sigma_xx_before_crack.png");
+    before.set("png_sigma_yy", "sigma_yy_before_crack.png");
+    before.set("note", "the paper's sigma_y (Fig. 8) is most likely our sigma_xx: the horizontal in-plane stress "
+                       "(its disc axis is along x; ours is along y)");
+    j.set("before_first_crack", before);
+    j.set("peak_wall_force_N", peak_force);
+    j.set("wall_displacement_at_peak_force_m", peak_force_disp);
+    j.set("resolution", g.resolution);
+    j.set("nodes", s.num_nodes());
+    j.set("bonds", s.num_bonds());
+    j.set("steps", s.step_count());
+    j.set("steps_planned", n_steps);
+    j.set("simulated_time_s", s.time());
+    j.set("wall_time_s", wall_time());
+    j.set("setup_time_s", setup_s);
+    Json geo = Json::object();
+    geo.set("diameter_m", D);
+    geo.set("thickness_m", g.thickness);
+    geo.set("disc_volume_m3", g.volume());
+    Json::Array cz;
+    for (const auto& c : st.centres) cz.push_back(c.z());
+    geo.set("disc_centres_z_m", Json(cz));
+    geo.set("bottom_wall_z_m", st.lower_wall_z());
+    geo.set("top_wall_z_start_m", st.upper_wall_z());
+    geo.set("mid_plane_y_m", section_nodes.empty() ? 0.0 : double(s.state().X.y[section_nodes.front()]));
+    j.set("geometry", geo);
+    Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
+    p.set("travel_m", o.travel);
+    p.set("micromodulus_N_per_m6", double(law.c));
+    p.set("s1", double(law.s1));
+    p.set("sc", double(law.sc));
+    j.set("parameters", p);
+    j.set("snapshots", Json(Json::Array(snap_list)));
+    Json paper = Json::object();
+    paper.set("crack_order", Json::Array{"lower", "upper", "middle"});
+    paper.set("middle_cracks_from_wall_displacement_m", 0.040);
+    j.set("paper", paper);
+    j.save(out / "summary.json");
+  };
+
+  write_summary("running");
+  count_broken();
+  rec.record();
+  curve_row();
+  snapshot("initial", "damage at the start");
+  roll();
+
+  std::size_t next_target = 0;
+  Progress progress(5.0, 60.0);
+  progress.restart();
+  for (long long k = 1; k <= n_steps; ++k) {
+    s.step();
+    const double u = displacement();
+    if (next_target < std::size(snapshot_displacements) && snapshot_displacements[next_target] <= o.travel + 1e-12 &&
+        u >= snapshot_displacements[next_target] - 1e-12) {
+      char tag[32], title[96];
+      std::snprintf(tag, sizeof tag, "disp_%02.0fmm", 1e3 * snapshot_displacements[next_target]);
+      std::snprintf(title, sizeof title, "damage at %.0f mm wall displacement (paper Fig. 7)",
+                    1e3 * snapshot_displacements[next_target]);
+      snapshot(tag, title);
+      ++next_target;
+      write_summary("running");
+    }
+    if (k % rec_every != 0 && k != n_steps) continue;
+
+    count_broken();
+    curve_row();
+    if (k % series_every == 0 || k == n_steps) rec.record();
+    const double F = top_force();
+    if (F > peak_force) {
+      peak_force = F;
+      peak_force_disp = u;
+    }
+    bool newly = false;
+    for (std::size_t b = 0; b < nb; ++b) {
+      if (body_broken[b] > 0 && !std::isfinite(first_break_disp[b])) first_break_disp[b] = u;
+      if (fraction(b) > o.crack_threshold && !std::isfinite(crack_disp[b])) {
+        crack_disp[b] = u;
+        newly = true;
+        if (first_cracked < 0) first_cracked = int(b);
+        std::printf("crushable_stack: the %s disc cracks at %.2f mm wall displacement (broken-bond fraction %.3f %%)\n",
+                    bodies[b].name.c_str(), 1e3 * u, 100.0 * fraction(b));
+      }
+    }
+    if (newly) write_summary("running");
+    if (first_cracked < 0 && k % roll_every == 0) roll();
+
+    char extra[200];
+    std::snprintf(extra, sizeof extra, "disp %5.2f mm  force %8.2f N  broken %.3f/%.3f/%.3f %%  contacts %zu", 1e3 * u, F,
+                  100.0 * fraction(0), 100.0 * fraction(1), 100.0 * fraction(2), s.num_contacts());
+    progress.update(double(k) / double(n_steps), extra);
+  }
+  snapshot("final", "damage at the end of the run");
+
+  // The state just before the first crack: the paper's Figure 8.
+  const double su = o.run.mat.sigma_u;
+  char t1[128];
+  std::snprintf(t1, sizeof t1, "sigma_xx before the first crack (%.2f mm; the paper's sigma_y) [kPa]", 1e3 * before_disp);
+  auto kpa = [](Section sec) {
+    for (double& v : sec.value) v *= 1e-3;
+    return sec;
+  };
+  write_section_png(out / "sigma_xx_before_crack.png", kpa(before_xx), t1, "sigma_xx [kPa]", -1e-3 * su, 1e-3 * su, h);
+  std::snprintf(t1, sizeof t1, "sigma_yy (along the disc axis) before the first crack (%.2f mm) [kPa]", 1e3 * before_disp);
+  write_section_png(out / "sigma_yy_before_crack.png", kpa(before_yy), t1, "sigma_yy [kPa]", -1e-3 * su, 1e-3 * su, h);
+  std::snprintf(t1, sizeof t1, "damage before the first crack (%.2f mm)", 1e3 * before_disp);
+  write_section_png(out / "damage_before_crack.png", before_phi, t1, "damage [-]", 0.0, 1.0, h);
+
+  io::PlotOptions po;
+  char title[160];
+  std::snprintf(title, sizeof title, "Three crushable discs, resolution %d (h = %.3g mm)", g.resolution, 1e3 * h);
+  po.title = title;
+  po.x_label = "top wall displacement [mm]";
+  po.x_scale = 1e3;
+  po.y_label = "wall force [N]";
+  io::plot_png(out / "wall_force.csv",
+               std::vector<io::CsvCurve>{{"wall_displacement_m", "top_wall_force_N", "top wall", "lines", {}},
+                                         {"wall_displacement_m", "bottom_wall_force_N", "bottom wall", "lines", {}}},
+               out / "wall_force.png", po);
+  io::PlotOptions pd;
+  pd.title = "Broken-bond fraction of each disc";
+  pd.x_label = "top wall displacement [mm]";
+  pd.x_scale = 1e3;
+  pd.y_label = "broken bonds [%]";
+  pd.y_scale = 100.0;
+  std::vector<io::CsvCurve> dc;
+  for (const auto& b : bodies) dc.push_back({"wall_displacement_m", "broken_fraction_" + b.name, b.name, "lines", {}});
+  io::plot_png(out / "wall_force.csv", dc, out / "damage_per_object.png", pd);
+
+  write_summary("completed");
+  std::printf("crushable_stack: first crack: %s disc at %.2f mm; order:",
+              first_cracked >= 0 ? bodies[std::size_t(first_cracked)].name.c_str() : "none",
+              first_cracked >= 0 ? 1e3 * crack_disp[std::size_t(first_cracked)] : NAN);
+  for (std::size_t b = 0; b < nb; ++b)
+    if (std::isfinite(crack_disp[b])) std::printf(" %s %.2f mm", bodies[b].name.c_str(), 1e3 * crack_disp[b]);
+  std::printf(" (paper: lower, then upper, middle from about 40 mm); %s\n", format_duration(wall_time()).c_str());
+  std::printf("crushable_stack: outputs in %s (wall_force.png, stack.pvd, summary.json)\n", out.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  StackOptions o;
+  o.run.resolution = default_resolution;
+  o.run.rate = 0.05;
+  o.run.out = "out/stack";
+  o.run.mat.wall_friction = 0.0;
+  Cli cli("crushable_stack",
+          "Compressive failure of three crushable compacted-clay discs (D = 50 mm, t = 25 mm) stacked between a\n"
+          "fixed bottom wall and a top wall moving down from z = 150 mm to 100 mm (MODEL.md 5.2). Writes the wall\n"
+          "force and per-object damage against displacement (CSV + PNG), VTU/PVD damage snapshots at 10..50 mm,\n"
+          "the stress field just before the first crack, and summary.json into --out.");
+  add_common_options(cli, o.run, "speed of the top wall, moving down [m/s] (the paper: 0.05)");
+  cli.number("travel", o.travel, "top wall travel [m] (the paper: 0.05, from 150 to 100 mm)",
+             [](double v) { return v > 0.0 && v <= 0.1; }, "must lie in (0, 0.1]");
+  cli.number("crack-threshold", o.crack_threshold, "broken-bond fraction of a disc that counts as a crack [-]",
+             [](double v) { return v > 0.0 && v < 1.0; }, "must lie in (0, 1)");
+  return driver_main(
+      cli, argc, argv, [&] { check_common(o.run); },
+      [&] { return o.run.precision == "float" ? run_stack<float>(o, argc, argv) : run_stack<double>(o, argc, argv); });
+}

@@ -1,0 +1,335 @@
+/// dc_test: the diametral compression (Brazilian) test of a compacted-clay
+/// disc with a 15 mm pre-crack at 45 degrees, as in the source paper
+/// (MODEL.md 5.1; Fukumoto & Shimbo, PD-DEM for compacted clay, section 3).
+///
+///   ./build/examples/dc_test --out out/dc            # default resolution
+///   ./build/examples/dc_test --resolution 64 --out out/dc64   # the paper's h
+///
+/// A disc (D = 50 mm, t = 25 mm, axis along y) lies between two rigid walls
+/// tangent to its node spheres; the lower wall moves up at --rate, the upper
+/// one is fixed; gravity acts along -z. Every parameter is the paper's
+/// except the resolution and the duration (which stops just past the
+/// paper's drop, at --strain-max). See docs/validation.md for the results.
+///
+/// Outputs in --out: stress_strain.csv/.png, dc.csv (energies, time series),
+/// dc.pvd + dc_*.vtu (initial, onset of new damage, the paper's strains
+/// 2.64/2.80/2.92/2.96 %, final), dc_peak.pvd + dc_peak_peak.vtu (state at the
+/// peak tensile stress), damage_<tag>.png (mid-plane y = 0), summary.json.
+
+#include "common/driver.hpp"
+#include "common/outputs.hpp"
+#include "common/progress.hpp"
+#include "common/scenes.hpp"
+
+#include <pdem/io/csv.hpp>
+#include <pdem/io/plot.hpp>
+#include <pdem/io/recorder.hpp>
+#include <pdem/pdem.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace pdem;
+using namespace pdem::examples;
+
+/// The finest resolution that completes in about 5 minutes on the 2-core
+/// development machine (measured: docs/validation.md).
+constexpr int default_resolution = 24;
+
+struct DcOptions {
+  RunOptions run;
+  double strain_max = 0.032;  ///< stop at this axial strain [-] (paper's drop ends near 3 %)
+};
+
+/// The paper's snapshot strains (Figure 5) [-].
+constexpr double snapshot_strains[] = {0.0264, 0.0280, 0.0292, 0.0296};
+
+std::string strain_tag(double strain) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "strain_%.2f", 100.0 * strain);
+  return buf;
+}
+
+template <class T>
+int run_dc(const DcOptions& o, int argc, const char* const* argv) {
+  using S = Solver<BilinearSoftening<T>, HertzMindlin<T>>;
+  const auto t_start = std::chrono::steady_clock::now();
+  const int threads = set_threads(o.run.threads);
+  const auto out = prepare_output_dir(o.run.out);
+
+  DiscGeometry g;
+  g.resolution = o.run.resolution;
+  const PrecrackGeometry crack;
+  const Material mat = make_material(o.run.mat);
+  const DcScene dc = make_dc_scene(g, mat, crack);
+  const double h = g.h(), D = g.diameter, t = g.thickness;
+  const auto law = make_law<T>(o.run.mat, h);
+
+  SolverConfig cfg;
+  cfg.gravity = Vec3d(0.0, 0.0, -9.81);
+  cfg.dt = o.run.dt_given ? o.run.dt : 0.0;
+  cfg.dt_safety = o.run.dt_safety;
+  S s(dc.scene, law, cfg);
+  const int lower = s.add_wall(Wall{.point = Vec3d(0.0, 0.0, dc.lower_wall_z()),
+                                    .normal = Vec3d(0.0, 0.0, 1.0),
+                                    .velocity = Vec3d(0.0, 0.0, o.run.rate),
+                                    .friction = o.run.mat.wall_friction,
+                                    .name = "lower"});
+  const int upper = s.add_wall(Wall{.point = Vec3d(0.0, 0.0, dc.upper_wall_z()),
+                                    .normal = Vec3d(0.0, 0.0, -1.0),
+                                    .velocity = Vec3d::Zero(),
+                                    .friction = o.run.mat.wall_friction,
+                                    .name = "upper"});
+  s.set_time_step(cfg.dt);  // re-evaluate with the walls' contact limit
+
+  const double dt = s.dt();
+  const double wall_travel = o.strain_max * D;
+  const long long n_steps = (long long)std::ceil(wall_travel / (o.run.rate * dt));
+  const long long rec_every = std::max<long long>(1, n_steps / 2000);
+  const long long series_every = std::max<long long>(1, n_steps / 400);
+  const long long peak_gap = std::max<long long>(1, n_steps / 100);
+
+  const auto d0 = s.diagnostics();
+  const long long precrack_broken = d0.broken_bonds;
+  const double area = std::numbers::pi * D * t / 2.0;  // sigma_t = 2P/(pi D t) = P / area
+
+  // P: the reaction of the fixed upper wall (the load cell); the lower wall
+  // carries P plus the disc's weight.
+  auto load = [&] { return -s.wall_force(upper).dot(Vec3d(0.0, 0.0, -1.0)); };
+  auto load_lower = [&] { return -s.wall_force(lower).dot(Vec3d(0.0, 0.0, 1.0)); };
+  auto strain = [&] { return s.wall_displacement(lower) / D; };
+
+  std::printf("dc_test: D = %g mm, t = %g mm, resolution %d (h = %.4g mm, delta = %.4g mm), %s, %d thread(s)\n",
+              1e3 * D, 1e3 * t, g.resolution, 1e3 * h, 3e3 * h, o.run.precision.c_str(), threads);
+  std::printf("dc_test: %zu nodes, %zu bonds (%lld cut by the pre-crack), c = %.4g N/m^6, s1 = %.4g, sc = %.4g\n",
+              s.num_nodes(), s.num_bonds(), precrack_broken, double(law.c), double(law.s1), double(law.sc));
+  std::printf("dc_test: dt = %.4g s (stable estimate %.4g s), %lld steps to %.2f %% axial strain at %g m/s -> %s\n",
+              dt, s.stable_dt(), n_steps, 100.0 * o.strain_max, o.run.rate, out.string().c_str());
+  std::fflush(stdout);
+
+  io::Recorder<S> rec(s, out, "dc");
+  rec.add_column("axial_strain", strain);
+  rec.add_column("tensile_stress_Pa", [&] { return load() / area; });
+  rec.add_column("upper_wall_force_N", load);
+  rec.add_column("lower_wall_force_N", load_lower);
+  rec.add_column("contacts", [&] { return double(s.num_contacts()); });
+  io::CsvSeries curve(out / "stress_strain.csv", {"axial_strain", "tensile_stress_Pa", "wall_force_N",
+                                                   "broken_fraction", "kinetic_energy_J", "time_s",
+                                                   "lower_wall_force_N"});
+
+  const auto section_nodes = mid_plane_nodes(s, 0.0);
+  Json summary = Json::object();
+  std::vector<Json> snap_list;
+  const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  auto snapshot = [&](const std::string& tag, const std::string& title) {
+    const auto file = rec.snapshot(tag);
+    const auto phi = s.damage();
+    const auto png = out / ("damage_" + tag + ".png");
+    write_section_png(png, take_section(s, section_nodes, phi), title, "damage [-]", 0.0, 1.0, h);
+    Json e = Json::object();
+    e.set("tag", tag);
+    e.set("axial_strain", strain());
+    e.set("tensile_stress_Pa", load() / area);
+    e.set("time_s", s.time());
+    e.set("step", s.step_count());
+    e.set("vtu", file.filename().string());
+    e.set("png", png.filename().string());
+    snap_list.push_back(e);
+  };
+
+  // State at the peak: the peak is only known after the fact, so the frame
+  // is rewritten at each new running maximum (at most every 1 % of the run);
+  // a maximum skipped by that rate limit is written at the next record that
+  // is not a new maximum (within one record interval after it).
+  double peak = -1.0, peak_strain = 0.0, peak_time = 0.0, peak_force = 0.0;
+  double peak_snap_strain = NAN, peak_snap_stress = NAN;
+  long long peak_step = 0, last_peak_write = -peak_gap;
+  bool peak_pending = false;
+  Section peak_section;  // the PNG is drawn once at the end (gnuplot is slow)
+  auto write_peak = [&] {
+    replace_snapshot(s, out, "dc_peak", "peak");
+    peak_section = take_section(s, section_nodes, s.damage());
+    peak_snap_strain = strain();
+    peak_snap_stress = load() / area;
+    last_peak_write = s.step_count();
+    peak_pending = false;
+  };
+
+  // Onset: the first record with more broken bonds than the pre-crack cut.
+  Json onset = nullptr;
+  bool onset_seen = false;
+
+  auto write_summary = [&](const std::string& status, double wall_s) {
+    summary.set("scene", "dc_test");
+    summary.set("status", status);
+    summary.set("pdem_version", version_string);
+    summary.set("command", command_line(argc, argv));
+    summary.set("peak_tensile_stress_Pa", peak > 0 ? peak : NAN);
+    summary.set("peak_tensile_stress_kPa", peak > 0 ? 1e-3 * peak : NAN);
+    summary.set("axial_strain_at_peak", peak > 0 ? peak_strain : NAN);
+    summary.set("axial_strain_at_peak_percent", peak > 0 ? 100.0 * peak_strain : NAN);
+    summary.set("peak_wall_force_N", peak > 0 ? peak_force : NAN);
+    summary.set("time_at_peak_s", peak > 0 ? peak_time : NAN);
+    summary.set("step_at_peak", peak_step);
+    Json ps = Json::object();
+    ps.set("axial_strain", peak_snap_strain);
+    ps.set("tensile_stress_Pa", peak_snap_stress);
+    ps.set("vtu", "dc_peak_peak.vtu");
+    ps.set("png", "damage_peak.png");
+    summary.set("peak_snapshot", ps);
+    summary.set("onset_of_new_damage", onset);
+    summary.set("resolution", g.resolution);
+    summary.set("nodes", s.num_nodes());
+    summary.set("bonds", s.num_bonds());
+    summary.set("precrack_broken_bonds", precrack_broken);
+    summary.set("steps", s.step_count());
+    summary.set("steps_planned", n_steps);
+    summary.set("simulated_time_s", s.time());
+    summary.set("wall_time_s", wall_s);
+    summary.set("setup_time_s", setup_s);
+    Json geo = Json::object();
+    geo.set("diameter_m", D);
+    geo.set("thickness_m", t);
+    geo.set("disc_volume_m3", g.volume());
+    geo.set("node_volume_total_m3", double(s.num_nodes()) * h * h * h);
+    geo.set("lower_wall_z_m", dc.lower_wall_z());
+    geo.set("upper_wall_z_m", dc.upper_wall_z());
+    geo.set("precrack_length_m", crack.length);
+    geo.set("precrack_angle_deg", crack.angle_deg);
+    geo.set("precrack_tips_m", Json::Array{Json::Array{crack.tip(dc.centre, 0).x(), crack.tip(dc.centre, 0).y(),
+                                                       crack.tip(dc.centre, 0).z()},
+                                           Json::Array{crack.tip(dc.centre, 1).x(), crack.tip(dc.centre, 1).y(),
+                                                       crack.tip(dc.centre, 1).z()}});
+    geo.set("mid_plane_y_m", section_nodes.empty() ? 0.0 : double(s.state().X.y[section_nodes.front()]));
+    summary.set("geometry", geo);
+    Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
+    p.set("strain_max", o.strain_max);
+    p.set("micromodulus_N_per_m6", double(law.c));
+    p.set("s1", double(law.s1));
+    p.set("sc", double(law.sc));
+    summary.set("parameters", p);
+    summary.set("snapshots", Json::Array(snap_list));
+    Json paper = Json::object();
+    paper.set("experimental_tensile_strength_kPa", Json::Array{12.0, 15.0});
+    paper.set("peak_axial_strain_percent_approx", 2.6);
+    paper.set("h_m", 7.8125e-4);
+    paper.set("dt_s", 1e-6);
+    summary.set("paper", paper);
+    summary.save(out / "summary.json");
+  };
+  auto wall_time = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+
+  write_summary("running", wall_time());
+  rec.record();
+  curve.row(0.0, load() / area, load(), double(precrack_broken) / double(s.num_bonds()), kinetic_energy(s), 0.0,
+            load_lower());
+  snapshot("initial", "damage at the start (the pre-crack)");
+
+  std::size_t next_target = 0;
+  Progress progress(5.0, 60.0);
+  progress.restart();
+  for (long long k = 1; k <= n_steps; ++k) {
+    s.step();
+    const double eps = strain();
+    if (next_target < std::size(snapshot_strains) && snapshot_strains[next_target] <= o.strain_max &&
+        eps >= snapshot_strains[next_target]) {
+      char title[96];
+      std::snprintf(title, sizeof title, "damage at %.2f %% axial strain (paper Fig. 5)", 100.0 * snapshot_strains[next_target]);
+      snapshot(strain_tag(snapshot_strains[next_target]), title);
+      ++next_target;
+      write_summary("running", wall_time());
+    }
+    if (k % rec_every != 0 && k != n_steps) continue;
+
+    const double P = load(), sig = P / area;
+    const long long broken = broken_bonds(s, 0, s.num_nodes());
+    curve.row(eps, sig, P, double(broken) / double(s.num_bonds()), kinetic_energy(s), s.time(), load_lower());
+    if (k % series_every == 0 || k == n_steps) rec.record();
+
+    if (sig > peak) {
+      peak = sig;
+      peak_strain = eps;
+      peak_time = s.time();
+      peak_force = P;
+      peak_step = k;
+      if (k - last_peak_write >= peak_gap) write_peak();
+      else peak_pending = true;
+    } else if (peak_pending) {
+      write_peak();
+    }
+    if (!onset_seen && broken > precrack_broken) {
+      onset_seen = true;
+      onset = Json::object();
+      onset.set("axial_strain", eps);
+      onset.set("tensile_stress_Pa", sig);
+      onset.set("new_broken_bonds", broken - precrack_broken);
+      snapshot("onset", "damage at the onset of new bond breakage");
+      write_summary("running", wall_time());
+    }
+
+    char extra[160];
+    std::snprintf(extra, sizeof extra, "strain %.3f %%  sigma_t %6.2f kPa  broken %.3f %%  contacts %zu", 100.0 * eps,
+                  1e-3 * sig, 100.0 * double(broken) / double(s.num_bonds()), s.num_contacts());
+    progress.update(double(k) / double(n_steps), extra);
+  }
+  if (peak_pending) write_peak();
+  snapshot("final", "damage at the end of the run");
+  {
+    char t[96];
+    std::snprintf(t, sizeof t, "damage at the peak (%.3f %% axial strain)", 100.0 * peak_snap_strain);
+    write_section_png(out / "damage_peak.png", peak_section, t, "damage [-]", 0.0, 1.0, h);
+  }
+
+  io::PlotOptions po;
+  char title[160];
+  std::snprintf(title, sizeof title, "DC test, resolution %d (h = %.3g mm): peak %.2f kPa at %.2f %%", g.resolution,
+                1e3 * h, 1e-3 * peak, 100.0 * peak_strain);
+  po.title = title;
+  po.x_label = "axial strain [%]";
+  po.x_scale = 100.0;
+  po.y_label = "tensile stress 2P/(pi D t) [kPa]";
+  po.y_scale = 1e-3;
+  po.band = io::HorizontalBand{12.0, 15.0, "experiments: tensile strength 12-15 kPa (paper)"};
+  io::plot_png(out / "stress_strain.csv",
+               std::vector<io::CsvCurve>{{"axial_strain", "tensile_stress_Pa", "pdem PD-DEM", "lines", {}}},
+               out / "stress_strain.png", po);
+
+  const double wall_s = wall_time();
+  write_summary("completed", wall_s);
+  std::printf("dc_test: peak tensile stress %.3f kPa at %.3f %% axial strain (paper: 12-15 kPa, near 2.6 %%); "
+              "%lld steps in %s\n",
+              1e-3 * peak, 100.0 * peak_strain, s.step_count(), format_duration(wall_s).c_str());
+  std::printf("dc_test: outputs in %s (stress_strain.png, dc.pvd, summary.json)\n", out.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  DcOptions o;
+  o.run.resolution = default_resolution;
+  o.run.rate = 0.001;
+  o.run.out = "out/dc";
+  o.run.mat.wall_friction = 0.5;
+  Cli cli("dc_test",
+          "Diametral compression (Brazilian) test of a compacted-clay disc (D = 50 mm, t = 25 mm) with a 15 mm\n"
+          "pre-crack at 45 degrees, between two rigid walls; PD-DEM with bilinear bond softening, as in the\n"
+          "source paper (MODEL.md 5.1). Writes stress_strain.csv/.png, VTU/PVD damage snapshots, mid-plane\n"
+          "damage PNGs and summary.json into --out.");
+  add_common_options(cli, o.run, "speed of the lower wall, moving up [m/s] (the paper: 0.001)");
+  cli.number("strain-max", o.strain_max, "stop at this axial strain (wall displacement / D) [-]",
+             [](double v) { return v > 0.0 && v < 0.5; }, "must lie in (0, 0.5)");
+  return driver_main(
+      cli, argc, argv, [&] { check_common(o.run); },
+      [&] {
+        return o.run.precision == "float" ? run_dc<float>(o, argc, argv) : run_dc<double>(o, argc, argv);
+      });
+}
