@@ -250,3 +250,58 @@ TEST_CASE("no energy gain: grazing and oblique impacts on a frictional wall neve
       if (e == 1.0 && angle_deg == 1.0) MESSAGE("grazing 1 deg, e = 1: KE ratio " << ke1 / ke0);
     }
 }
+
+TEST_CASE("a PD block on an inclined wall stays when tan(theta) < mu and slides with g (sin theta - mu cos theta) within 2 % otherwise") {
+  // The wall stays horizontal and gravity is rotated by theta about y. The
+  // block (4 x 4 x 2 bonded nodes) first settles under vertical gravity.
+  const double h = 1e-3, g = 9.81, mu = 0.5;
+  for (double tan_theta : {0.3, 0.8}) {
+    CAPTURE(tan_theta);
+    Scene scene(h);
+    Material m;
+    m.E = 1e7;
+    m.rho = 2000.0;
+    m.restitution = 0.5;
+    scene.add_body(Box(Vec3d::Zero(), Vec3d(4 * h, 4 * h, 2 * h)), m, "block");
+    SolverConfig cfg;
+    cfg.quiet = true;
+    cfg.gravity = {0, 0, -g};
+    DemSolver s(scene, unbreakable(m.E, h), cfg);
+    s.add_wall({.point = {0, 0, 0}, .normal = {0, 0, 1}, .friction = mu, .name = "incline"});
+    s.set_time_step(0.3 * s.stable_dt());
+    s.run(4000);
+    const double th = std::atan(tan_theta);
+    s.state().gravity[0] = g * std::sin(th);
+    s.state().gravity[2] = -g * std::cos(th);
+    auto mean_vx = [&] {
+      double v = 0.0;
+      for (std::size_t i = 0; i < s.num_nodes(); ++i) v += s.state().v.x[i];
+      return v / double(s.num_nodes());
+    };
+    auto mean_ux = [&] {
+      double u = 0.0;
+      for (std::size_t i = 0; i < s.num_nodes(); ++i) u += s.state().u.x[i];
+      return u / double(s.num_nodes());
+    };
+    const double u0 = mean_ux();
+    const long long n1 = (long long)(0.005 / s.dt()), n2 = (long long)(0.015 / s.dt());
+    s.run(n1);
+    const double v1 = mean_vx(), t1 = s.time();
+    s.run(n2);
+    const double v2 = mean_vx(), t2 = s.time();
+    double wmax = 0.0;
+    for (std::size_t i = 0; i < s.num_nodes(); ++i) wmax = std::max(wmax, s.angular_velocity().get(i).norm());
+    CHECK(wmax == 0.0);  // bonded nodes never rotate
+    if (tan_theta < mu) {
+      MESSAGE("tan theta = " << tan_theta << " < mu: creep " << (mean_ux() - u0) / h << " h, v " << v2 << " m/s");
+      CHECK(std::abs(mean_ux() - u0) < 1e-3 * h);
+      CHECK(std::abs(v2) < 1e-4 * g * std::sin(th) * (t2 - t1));
+    } else {
+      const double a = (v2 - v1) / (t2 - t1), a_th = g * (std::sin(th) - mu * std::cos(th));
+      MESSAGE("tan theta = " << tan_theta << " > mu: a = " << a << " m/s^2, theory " << a_th << ", err "
+                             << rel_err(a, a_th) << ", slid " << (mean_ux() - u0) / h << " h, "
+                             << s.contact_rebuilds() << " rebuilds");
+      CHECK(rel_err(a, a_th) < 0.02);
+    }
+  }
+}
