@@ -107,7 +107,7 @@ public:
         .add_int("body", body)
         .add_int("gid", gid);
     std::vector<T> fc;
-    if constexpr (requires { m_solver.contact_force_magnitude(); m_solver.angular_velocity(); }) {
+    if constexpr (S::contact_type::enabled) {
       fc = m_solver.contact_force_magnitude();
       const auto& w = m_solver.angular_velocity();
       frame.add_scalar("contact_force", fc).add_vector("angular_velocity", w.x, w.y, w.z);
