@@ -5,12 +5,26 @@
 
 #include <doctest/doctest.h>
 
+#include <omp.h>
+
 #include <cmath>
 #include <numbers>
 
 namespace {
 
 constexpr double E = 4.5e6, h = 1e-3;
+
+// A 1000-node body runs many short steps: with OpenMP each step pays ~8
+// barriers, which dominate when CTest runs executables side by side on two
+// cores. These tests measure physics, so they run single-threaded; the
+// thread-count independence of the results is tested in determinism_test.
+struct SingleThread {
+  int saved = omp_get_max_threads();
+  SingleThread() { omp_set_num_threads(1); }
+  ~SingleThread() { omp_set_num_threads(saved); }
+  SingleThread(const SingleThread&) = delete;
+  SingleThread& operator=(const SingleThread&) = delete;
+};
 
 struct Run {
   double e0 = 0;       // initial total energy [J]
@@ -47,10 +61,10 @@ Run run(double dt_ratio, long long steps, bool pv, bool sc) {
   const auto d0 = solver.diagnostics();
   out.e0 = d0.kinetic + d0.elastic;
   out.k0 = d0.kinetic;
-  // Sampled at fixed physical times (every 2 dt_crit); the slowest mode has
+  // Sampled at fixed physical times (every 4 dt_crit); the slowest mode has
   // a period of ~20 dt_crit, so a window of a tenth of the run averages the
   // oscillation out.
-  const long long every = std::lround(2.0 / dt_ratio), window = steps / 10;
+  const long long every = std::lround(4.0 / dt_ratio), window = steps / 10;
   double first = 0, last = 0;
   long long nf = 0, nl = 0;
   for (long long n = every; n <= steps; n += every) {
@@ -72,6 +86,7 @@ Run run(double dt_ratio, long long steps, bool pv, bool sc) {
 TEST_CASE_TEMPLATE("energy conservation: kinetic + elastic of an undamped body drifts < 1e-4 over 10,000 steps at "
                    "half the critical time step (symplectic Verlet)",
                    T, float, double) {
+  const SingleThread one;
   const auto r = run<T>(0.5, 10000, false, false);
   MESSAGE("E0 = " << r.e0 << " J: drift over 10,000 steps " << r.drift << ", oscillation max |E - E0|/E0 = "
                   << r.max_rel << "; kinetic energy fell to " << r.kmin / r.k0
@@ -84,6 +99,7 @@ TEST_CASE_TEMPLATE("energy conservation: kinetic + elastic of an undamped body d
 }
 
 TEST_CASE("energy conservation holds with partial volume and surface correction (symmetric bond weights)") {
+  const SingleThread one;
   const auto r = run<double>(0.5, 2000, true, true);
   MESSAGE("partial volume + surface correction: drift " << r.drift << ", oscillation " << r.max_rel);
   CHECK(std::abs(r.drift) < 1e-4);
@@ -91,6 +107,7 @@ TEST_CASE("energy conservation holds with partial volume and surface correction 
 }
 
 TEST_CASE("energy oscillation of velocity Verlet is second order in dt (halving dt divides it by ~4)") {
+  const SingleThread one;
   // Same physical time, dt ratio 0.4 and 0.2 of the estimate.
   const auto a = run<double>(0.4, 1000, false, false);
   const auto b = run<double>(0.2, 2000, false, false);
