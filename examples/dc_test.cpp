@@ -108,8 +108,10 @@ int run_dc(const DcOptions& o, int argc, const char* const* argv) {
 
   std::printf("dc_test: D = %g mm, t = %g mm, resolution %d (h = %.4g mm, delta = %.4g mm), %s, %d thread(s)\n",
               1e3 * D, 1e3 * t, g.resolution, 1e3 * h, 3e3 * h, o.run.precision.c_str(), threads);
-  std::printf("dc_test: %zu nodes, %zu bonds (%lld cut by the pre-crack), c = %.4g N/m^6, s1 = %.4g, sc = %.4g\n",
-              s.num_nodes(), s.num_bonds(), precrack_broken, double(law.c), double(law.s1), double(law.sc));
+  std::printf("dc_test: %zu nodes (node volume / disc volume = %.4f), %zu bonds (%lld cut by the pre-crack)\n",
+              s.num_nodes(), double(s.num_nodes()) * h * h * h / g.volume(), s.num_bonds(), precrack_broken);
+  std::printf("dc_test: bilinear softening c = %.4g N/m^6 (%s), s1 = %.4g, sc = %.4g\n", double(law.c),
+              o.run.mat.calibration.c_str(), double(law.s1), double(law.sc));
   std::printf("dc_test: dt = %.4g s (stable estimate %.4g s), %lld steps to %.2f %% axial strain at %g m/s -> %s\n",
               dt, s.stable_dt(), n_steps, 100.0 * o.strain_max, o.run.rate, out.string().c_str());
   std::fflush(stdout);

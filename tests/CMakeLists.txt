@@ -40,6 +40,10 @@ foreach(pdem_src IN LISTS pdem_test_sources)
   add_executable(${pdem_name} "${pdem_src}")
   target_link_libraries(${pdem_name} PRIVATE
     pdem::pdem pdem_doctest_main doctest::doctest pdem_warnings pdem_sanitize)
+  # tests/scenes/ check the example drivers' scene builders (examples/common/).
+  if(pdem_src MATCHES "^scenes/")
+    target_include_directories(${pdem_name} PRIVATE "${PROJECT_SOURCE_DIR}/examples")
+  endif()
   # Tests run in build/tests/ and may write scratch files there.
   doctest_discover_tests(${pdem_name}
     TEST_PREFIX "${pdem_name}:"

@@ -59,8 +59,9 @@ inline bool non_negative(double v) { return v >= 0.0; }
 
 /// Registers the common options on `cli`.
 inline void add_common_options(Cli& cli, RunOptions& o, const std::string& rate_help) {
-  cli.integer("resolution", o.resolution, "nodes across the 50 mm diameter; h = D/N (the paper: 64)",
-              [](int n) { return n >= 8 && n <= 400; }, "must be an integer in [8, 400]");
+  cli.integer("resolution", o.resolution, "nodes across the 50 mm diameter, even; h = D/N (the paper: 64)",
+              [](int n) { return n >= 8 && n <= 400 && n % 2 == 0; },
+              "must be an even integer in [8, 400] (so the 25 mm thickness holds a whole number of node layers)");
   cli.add("dt", "SECONDS", "time step [s]; default: dt-safety x the solver's stable estimate", "auto",
           [&o](std::string_view t) {
             o.dt = parse_double("dt", t);
