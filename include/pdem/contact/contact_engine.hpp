@@ -183,6 +183,16 @@ public:
     const T R = T(m_R), d2max = T(4) * R * R, dt = m_hist_dt;
     const Law law{};
     const std::size_t U = m_mats.size();
+    const offset_t* off = fam.offsets.data();
+    const index_t* ni = intact.data();
+    // A pair with an intact bond (either direction) never gets a contact
+    // force. The per-node intact counts of the last bond loop settle the two
+    // common cases without touching the bond histories (a cache miss each):
+    // a node with every bond intact, and a node with none.
+    auto bonded = [&](offset_t k, std::size_t a) {
+      if (k < 0 || ni[a] == 0) return false;
+      return offset_t(ni[a]) == off[a + 1] - off[a] || bond_intact(k);
+    };
     std::size_t active = 0;
 #pragma omp parallel for if (np > detail::omp_min_items) schedule(static) reduction(+ : active)
     for (std::size_t p = 0; p < np; ++p) {
@@ -190,14 +200,14 @@ public:
       const vec d((s.X.x[i] - s.X.x[j]) + (s.u.x[i] - s.u.x[j]), (s.X.y[i] - s.X.y[j]) + (s.u.y[i] - s.u.y[j]),
                   (s.X.z[i] - s.X.z[j]) + (s.u.z[i] - s.u.z[j]));
       const T r2 = d.squaredNorm();
-      // A bonded pair with an intact bond never gets a contact force.
-      const bool bonded = (m_kij[p] >= 0 && bond_intact(m_kij[p])) || (m_kji[p] >= 0 && bond_intact(m_kji[p]));
-      if (!(r2 < d2max) || bonded || !(r2 > T(0))) {
-        set3(m_pft, p, vec::Zero());  // an open contact forgets its history
-        set3(m_pF, p, vec::Zero());
-        set3(m_pt, p, vec::Zero());
+      if (!(r2 < d2max) || !(r2 > T(0)) || bonded(m_kij[p], i) || bonded(m_kji[p], j)) {
+        if (m_ptouch[p]) {
+          m_ptouch[p] = 0;
+          set3(m_pft, p, vec::Zero());  // an open contact forgets its history
+        }
         continue;
       }
+      m_ptouch[p] = 1;
       const T r = std::sqrt(r2);
       const vec nrm = d / r;  // from j to i
       const vec wsum(m_omega.x[i] + m_omega.x[j], m_omega.y[i] + m_omega.y[j], m_omega.z[i] + m_omega.z[j]);
@@ -238,6 +248,28 @@ public:
 
   /// Forces the next evaluation to rebuild the lists (history is kept).
   void request_rebuild() noexcept { m_built = false; }
+
+  /// Rebuilds the candidate set, the node-node list and the wall lists now,
+  /// from the current positions (detection alone; for benchmarks).
+  void rebuild(const NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact) {
+    ++m_rebuilds;
+    const std::size_t n = s.size();
+    m_cand.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      m_is_cand[i] = candidate(fam, intact, i) ? 1 : 0;
+      if (m_is_cand[i]) m_cand.push_back(index_t(i));
+    }
+    const std::size_t nc = m_cand.size();
+    std::fill(m_slot.begin(), m_slot.end(), -1);
+    for (std::size_t a = 0; a < nc; ++a) {
+      const std::size_t i = std::size_t(m_cand[a]);
+      m_slot[i] = index_t(a);
+      set3(m_x0, i, pos(s, i));
+    }
+    build_pairs(s, fam);
+    for (WallData& w : m_walls) build_wall(s, w);
+    m_built = true;
+  }
 
   // ------------------------------------------------------------ outputs
 
@@ -354,26 +386,6 @@ private:
       moved |= !(dx * dx + dy * dy + dz * dz <= h2) ? 1 : 0;
     }
     return moved != 0;
-  }
-
-  void rebuild(const NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact) {
-    ++m_rebuilds;
-    const std::size_t n = s.size();
-    m_cand.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      m_is_cand[i] = candidate(fam, intact, i) ? 1 : 0;
-      if (m_is_cand[i]) m_cand.push_back(index_t(i));
-    }
-    const std::size_t nc = m_cand.size();
-    std::fill(m_slot.begin(), m_slot.end(), -1);
-    for (std::size_t a = 0; a < nc; ++a) {
-      const std::size_t i = std::size_t(m_cand[a]);
-      m_slot[i] = index_t(a);
-      set3(m_x0, i, pos(s, i));
-    }
-    build_pairs(s, fam);
-    for (WallData& w : m_walls) build_wall(s, w);
-    m_built = true;
   }
 
   // Node-node Verlet list: every pair of candidates closer than h (1 + skin),
@@ -499,15 +511,20 @@ private:
     // Carry the tangential history of pairs present in both lists.
     Field3<T> ft;
     ft.resize(np);
+    std::vector<std::uint8_t> touch(np, 0);
     for (std::size_t p = 0, q = 0; p < np && q < m_pi.size(); ++p) {
       while (q < m_pi.size() && (m_pi[q] < pi[p] || (m_pi[q] == pi[p] && m_pj[q] < pj[p]))) ++q;
-      if (q < m_pi.size() && m_pi[q] == pi[p] && m_pj[q] == pj[p]) set3(ft, p, get3(m_pft, q));
+      if (q < m_pi.size() && m_pi[q] == pi[p] && m_pj[q] == pj[p]) {
+        set3(ft, p, get3(m_pft, q));
+        touch[p] = m_ptouch[q];
+      }
     }
     m_pi = std::move(pi);
     m_pj = std::move(pj);
     m_kij = std::move(kij);
     m_kji = std::move(kji);
     m_pft = std::move(ft);
+    m_ptouch = std::move(touch);
     m_pF.resize(np);
     m_pt.resize(np);
     // Per-candidate gather rows: entry 2p (+F, node i) or 2p+1 (-F, node j),
@@ -601,6 +618,7 @@ private:
       for (offset_t e = m_goff[a]; e < m_goff[a + 1]; ++e) {
         const std::int64_t g = m_gent[std::size_t(e)];
         const std::size_t p = std::size_t(g >> 1);
+        if (!m_ptouch[p]) continue;
         if (g & 1) F -= get3(m_pF, p);
         else F += get3(m_pF, p);
         t += get3(m_pt, p);
@@ -648,6 +666,7 @@ private:
   std::vector<index_t> m_pi, m_pj;
   std::vector<offset_t> m_kij, m_kji;
   Field3<T> m_pft, m_pF, m_pt;
+  std::vector<std::uint8_t> m_ptouch;  // 1 while the pair is a contact (m_pF, m_pt valid)
   std::vector<offset_t> m_goff;
   std::vector<std::int64_t> m_gent;
   // per node
