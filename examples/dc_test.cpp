@@ -17,6 +17,7 @@
 /// peak tensile stress), damage_<tag>.png (mid-plane y = 0), summary.json.
 
 #include "common/driver.hpp"
+#include "common/local_damping.hpp"
 #include "common/outputs.hpp"
 #include "common/progress.hpp"
 #include "common/scenes.hpp"
@@ -46,6 +47,10 @@ constexpr int default_resolution = 24;
 struct DcOptions {
   RunOptions run;
   double strain_max = 0.032;  ///< stop at this axial strain [-] (paper's drop ends near 3 %)
+  bool partial_volume = false;      ///< PA-HHB partial-volume bond weights (MODEL.md 4a)
+  bool surface_correction = false;  ///< volume-method surface correction (MODEL.md 4a)
+  std::string integrator = "verlet";  ///< verlet, or adr (adaptive dynamic relaxation, MODEL.md 4)
+  double damping = 0.0;             ///< Cundall local damping coefficient of the Verlet kicks [-]
 };
 
 /// The paper's snapshot strains (Figure 5) [-].
@@ -57,9 +62,9 @@ std::string strain_tag(double strain) {
   return buf;
 }
 
-template <class T>
-int run_dc(const DcOptions& o, int argc, const char* const* argv) {
-  using S = Solver<BilinearSoftening<T>, HertzMindlin<T>>;
+template <class T, class Integ>
+int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
+  using S = Solver<BilinearSoftening<T>, HertzMindlin<T>, CellListSearch, Integ>;
   const auto t_start = std::chrono::steady_clock::now();
   const int threads = set_threads(o.run.threads);
   const auto out = prepare_output_dir(o.run.out);
@@ -76,7 +81,9 @@ int run_dc(const DcOptions& o, int argc, const char* const* argv) {
   cfg.gravity = Vec3d(0.0, 0.0, -9.81);
   cfg.dt = o.run.dt_given ? o.run.dt : 0.0;
   cfg.dt_safety = o.run.dt_safety;
-  S s(dc.scene, law, cfg);
+  cfg.partial_volume = o.partial_volume;
+  cfg.surface_correction = o.surface_correction;
+  S s(dc.scene, law, cfg, {}, integ);
   const int lower = s.add_wall(Wall{.point = Vec3d(0.0, 0.0, dc.lower_wall_z()),
                                     .normal = Vec3d(0.0, 0.0, 1.0),
                                     .velocity = Vec3d(0.0, 0.0, o.run.rate),
@@ -214,6 +221,10 @@ int run_dc(const DcOptions& o, int argc, const char* const* argv) {
     summary.set("geometry", geo);
     Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
     p.set("strain_max", o.strain_max);
+    p.set("partial_volume", o.partial_volume);
+    p.set("surface_correction", o.surface_correction);
+    p.set("integrator", Integ::name);
+    p.set("damping", o.damping);
     p.set("micromodulus_N_per_m6", double(law.c));
     p.set("s1", double(law.s1));
     p.set("sc", double(law.sc));
@@ -329,9 +340,34 @@ int main(int argc, char** argv) {
   add_common_options(cli, o.run, "speed of the lower wall, moving up [m/s] (the paper: 0.001)");
   cli.number("strain-max", o.strain_max, "stop at this axial strain (wall displacement / D) [-]",
              [](double v) { return v > 0.0 && v < 0.5; }, "must lie in (0, 0.5)");
+  auto on_off = [&cli](const char* name, bool& target, const char* help) {
+    cli.add(name, "on|off", help, target ? "on" : "off", [&target, name](std::string_view t) {
+      if (t != "on" && t != "off")
+        throw UsageError(std::string("option --") + name + " = " + std::string(t) + ": must be on or off");
+      target = t == "on";
+    });
+  };
+  on_off("partial-volume", o.partial_volume,
+         "partial-volume (PA-HHB) weights of the bonds near the horizon (MODEL.md 4a)");
+  on_off("surface-correction", o.surface_correction, "volume-method surface correction of the bonds (MODEL.md 4a)");
+  cli.choice("integrator", o.integrator,
+             "verlet (explicit dynamics), or adr: adaptive dynamic relaxation, one pseudo-step per wall increment",
+             {"verlet", "adr"});
+  cli.number("damping", o.damping, "Cundall local damping coefficient of the Verlet kicks, in [0, 1) [-]",
+             [](double v) { return v >= 0.0 && v < 1.0; }, "must lie in [0, 1)");
   return driver_main(
-      cli, argc, argv, [&] { check_common(o.run); },
+      cli, argc, argv,
       [&] {
-        return o.run.precision == "float" ? run_dc<float>(o, argc, argv) : run_dc<double>(o, argc, argv);
+        check_common(o.run);
+        if (o.integrator == "adr" && o.damping > 0.0)
+          throw UsageError("--damping applies to --integrator verlet (ADR sets its own damping)");
+      },
+      [&] {
+        auto run = [&]<class T>() {
+          if (o.integrator == "adr") return run_dc<T>(o, AdaptiveDynamicRelaxation{}, argc, argv);
+          if (o.damping > 0.0) return run_dc<T>(o, LocalDampingVerlet(o.damping), argc, argv);
+          return run_dc<T>(o, VelocityVerlet{}, argc, argv);
+        };
+        return o.run.precision == "float" ? run.template operator()<float>() : run.template operator()<double>();
       });
 }
