@@ -14,6 +14,12 @@
 # Files are globbed with CONFIGURE_DEPENDS: a new *_test.cpp is picked up by
 # the next build without re-running cmake by hand.
 
+# doctest 2.4.9's discovery script breaks on test names with an unbalanced
+# '[' or ']' (e.g. "in (0, 1]") and drops LABELS given in PROPERTIES; use
+# ours (cmake/pdemDoctestAddTests.cmake, same inputs and output). The
+# variable is doctest.cmake's own, read when doctest_discover_tests runs.
+set(_DOCTEST_DISCOVER_TESTS_SCRIPT "${PROJECT_SOURCE_DIR}/cmake/pdemDoctestAddTests.cmake")
+
 add_library(pdem_doctest_main STATIC doctest_main.cpp)
 target_link_libraries(pdem_doctest_main
   PUBLIC doctest::doctest
@@ -45,10 +51,19 @@ foreach(pdem_src IN LISTS pdem_test_sources)
     target_include_directories(${pdem_name} PRIVATE "${PROJECT_SOURCE_DIR}/examples")
   endif()
   # Tests run in build/tests/ and may write scratch files there.
+  # OMP_WAIT_POLICY=PASSIVE: under `ctest -j2` two OpenMP tests share two
+  # cores, and libgomp's default spin-waiting then makes each barrier cost a
+  # time slice (a 1.5 s test took 40 s). Passive waiting changes neither the
+  # thread count nor the results.
+  # FAIL_REGULAR_EXPRESSION: a --test-case filter that matches nothing makes
+  # doctest exit 0 having run nothing; count that as a failure.
   doctest_discover_tests(${pdem_name}
     TEST_PREFIX "${pdem_name}:"
     ADD_LABELS 1
-    PROPERTIES TIMEOUT 600)
+    PROPERTIES
+      TIMEOUT 600
+      ENVIRONMENT OMP_WAIT_POLICY=PASSIVE
+      FAIL_REGULAR_EXPRESSION "test cases: +0 \\|")
 endforeach()
 
 list(LENGTH pdem_test_sources pdem_test_count)
