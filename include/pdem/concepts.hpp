@@ -71,8 +71,9 @@ concept Integrator = requires(I& i, S& state, typename S::scalar_type dt) {
 ///   node the unit normal n points to, from the effective radius [m] and
 ///   mass [kg], the overlap [m], the relative velocity of the contact point
 ///   [m/s] and the step [s], updating the contact's tangential history ft [N];
-/// - `C::critical_dt(pair, R*, m*, 1/m_t, dn)` and `C::rayleigh_dt(mat, R)`:
-///   its stable step limits [s].
+/// - `C::normal_stiffness(pair, R*, dn)`, `C::tangential_stiffness(pair, R*, dn)`
+///   [N/m] and `C::damping_ratio(pair)` [-] of a contact at overlap dn, and
+///   `C::rayleigh_dt(mat, R)` [s]: what the solver's stable-step estimate needs.
 template <class C>
 concept EnabledContactLaw =
     requires(const C& law, const typename C::pair_type& p, typename C::scalar_type x,
@@ -81,7 +82,9 @@ concept EnabledContactLaw =
       { C::pair(m, m) } -> std::same_as<typename C::pair_type>;
       { C::wall(m, d) } -> std::same_as<typename C::pair_type>;
       { law.force(p, x, x, x, v, v, x, ft) } -> std::same_as<typename C::vec_type>;
-      { C::critical_dt(p, d, d, d, d) } -> std::convertible_to<double>;
+      { C::normal_stiffness(p, d, d) } -> std::convertible_to<double>;
+      { C::tangential_stiffness(p, d, d) } -> std::convertible_to<double>;
+      { C::damping_ratio(p) } -> std::convertible_to<double>;
       { C::rayleigh_dt(m, d) } -> std::convertible_to<double>;
     };
 

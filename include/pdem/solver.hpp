@@ -394,11 +394,15 @@ public:
 
   // ------------------------------------------------ walls and contact
   // Available with an enabled contact law (Solver<Law, HertzMindlin<T>>).
+  // Member templates, so that they are instantiated only when called: an
+  // explicit instantiation of a NoContact solver compiles, and calling one
+  // without contact stops at a readable static_assert.
 
   /// Adds a rigid wall (MODEL.md 3); throws pdem::InvalidArgument naming a
   /// bad field (zero normal: "Wall.normal"). @return the wall id (0, 1, ...)
+  template <class C = Contact>
   int add_wall(const Wall& w) {
-    static_assert(Contact::enabled, "pdem::Solver::add_wall: walls need a contact law, e.g. "
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::add_wall: walls need a contact law, e.g. "
                                     "Solver<BilinearSoftening<double>, HertzMindlin<double>>");
     if constexpr (Contact::enabled) {
       const int id = m_contact.add_wall(w);
@@ -407,74 +411,86 @@ public:
     } else return -1;
   }
   /// Total force exerted by the nodes on wall `id` in the last force evaluation [N].
+  template <class C = Contact>
   Vec3d wall_force(int id) const {
-    static_assert(Contact::enabled, "pdem::Solver::wall_force: walls need a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::wall_force: walls need a contact law");
     if constexpr (Contact::enabled) return m_contact.wall_force(id);
     else return Vec3d::Zero();
   }
   /// Current position of wall `id`'s reference point [m].
+  template <class C = Contact>
   Vec3d wall_position(int id) const {
-    static_assert(Contact::enabled, "pdem::Solver::wall_position: walls need a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::wall_position: walls need a contact law");
     if constexpr (Contact::enabled) return m_contact.wall_position(id);
     else return Vec3d::Zero();
   }
   /// Displacement of wall `id` along its normal since t = 0 [m].
+  template <class C = Contact>
   double wall_displacement(int id) const {
-    static_assert(Contact::enabled, "pdem::Solver::wall_displacement: walls need a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::wall_displacement: walls need a contact law");
     if constexpr (Contact::enabled) return m_contact.wall_displacement(id);
     else return 0.0;
   }
   /// Prescribes the velocity of wall `id` from now on [m/s].
+  template <class C = Contact>
   void set_wall_velocity(int id, const Vec3d& v) {
-    static_assert(Contact::enabled, "pdem::Solver::set_wall_velocity: walls need a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::set_wall_velocity: walls need a contact law");
     if constexpr (Contact::enabled) m_contact.set_wall_velocity(id, v);
   }
   /// The wall as added (normal normalised, current velocity).
+  template <class C = Contact>
   const Wall& wall(int id) const {
-    static_assert(Contact::enabled, "pdem::Solver::wall: walls need a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::wall: walls need a contact law");
     if constexpr (Contact::enabled) return m_contact.wall(id);
     else { static const Wall none; return none; }
   }
   /// Number of walls.
+  template <class C = Contact>
   std::size_t num_walls() const noexcept {
-    static_assert(Contact::enabled, "pdem::Solver::num_walls: walls need a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::num_walls: walls need a contact law");
     if constexpr (Contact::enabled) return m_contact.num_walls();
     else return 0;
   }
   /// Active contacts (node-node and node-wall) in the last force evaluation.
+  template <class C = Contact>
   std::size_t num_contacts() const noexcept {
-    static_assert(Contact::enabled, "pdem::Solver::num_contacts: needs a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::num_contacts: needs a contact law");
     if constexpr (Contact::enabled) return m_contact.num_contacts();
     else return 0;
   }
   /// Per node |sum of its contact forces| (node-node and wall) [N].
+  template <class C = Contact>
   std::vector<T> contact_force_magnitude() const {
-    static_assert(Contact::enabled, "pdem::Solver::contact_force_magnitude: needs a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::contact_force_magnitude: needs a contact law");
     if constexpr (Contact::enabled) return m_contact.contact_force_magnitude();
     else return {};
   }
   /// Per node sum of its contact forces (node-node and wall) in the last
   /// force evaluation [N] (already included in state().f).
+  template <class C = Contact>
   const Field3<T>& contact_force() const {
-    static_assert(Contact::enabled, "pdem::Solver::contact_force: needs a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::contact_force: needs a contact law");
     if constexpr (Contact::enabled) return m_contact.contact_force();
     else { static const Field3<T> none; return none; }
   }
   /// Per node contact torque about its centre [N m].
+  template <class C = Contact>
   const Field3<T>& contact_torque() const {
-    static_assert(Contact::enabled, "pdem::Solver::contact_torque: needs a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::contact_torque: needs a contact law");
     if constexpr (Contact::enabled) return m_contact.contact_torque();
     else { static const Field3<T> none; return none; }
   }
   /// Per node angular velocity [rad/s]; 0 for nodes with an intact bond.
+  template <class C = Contact>
   const Field3<T>& angular_velocity() const {
-    static_assert(Contact::enabled, "pdem::Solver::angular_velocity: needs a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::angular_velocity: needs a contact law");
     if constexpr (Contact::enabled) return m_contact.angular_velocity();
     else { static const Field3<T> none; return none; }
   }
   /// Mutable angular velocity (initial conditions; only free nodes keep it).
+  template <class C = Contact>
   Field3<T>& angular_velocity() {
-    static_assert(Contact::enabled, "pdem::Solver::angular_velocity: needs a contact law");
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::angular_velocity: needs a contact law");
     if constexpr (Contact::enabled) return m_contact.angular_velocity();
     else { static Field3<T> none; return none; }
   }
@@ -494,6 +510,28 @@ public:
   /// Rebuilds the contact lists at the next force evaluation (history kept).
   void rebuild_contacts() noexcept {
     if constexpr (Contact::enabled) m_contact.request_rebuild();
+  }
+
+  /// Checkpoint hook (pdem::io::save_checkpoint): the contact state, i.e.
+  /// angular velocities, last contact forces and torques, walls and the
+  /// tangential history of every contact.
+  template <class O>
+    requires(Contact::enabled)
+  void save_extra(O& out) const {
+    m_contact.save(out);
+  }
+  /// Checkpoint hook (pdem::io::load_checkpoint), after the bond history has
+  /// been restored: the intact-bond counts follow from it, then the contact
+  /// state is read and the lists rebuilt, so the run resumes bitwise.
+  template <class I>
+    requires(Contact::enabled)
+  void load_extra(I& in) {
+    for (std::size_t i = 0; i < m_state.size(); ++i) {
+      index_t ni = 0;
+      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) ni += Law::is_broken(m_hist[std::size_t(k)]) ? 0 : 1;
+      m_intact[i] = ni;
+    }
+    m_contact.load(in, m_state, m_fam, m_intact);
   }
 
   // --------------------------------------------------------------- access

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -312,13 +314,16 @@ TEST_CASE("stable step: contact limits a DEM scene, the bond limit a PD block; b
     DemSolver s(scene, unbreakable(m.E, h), cfg);
     CHECK(s.stable_dt_limit() != DtLimit::bond);
     CHECK(s.stable_dt() == std::min(s.contact_stable_dt(), s.rayleigh_dt()));
-    // Independent check of the stiffest mode: sphere-wall sliding with
-    // rolling, St = 8 G* sqrt(R dn), 1/m_t = 1/m + R^2/I = 3.5/m.
+    // The stiffest mode of a node of a simple cubic packing against a wall
+    // at 5 % overlap is the uniform spin: the wall contact slips by R theta,
+    // three pair contacts by 2 R theta: omega^2 = (St_w + 6 St_pair) R^2 / I,
+    // St = 8 G* sqrt(R* dn), G*_wall = E / (2 (2 - nu)(1 + nu)), G*_pair = G*_wall / 2.
     const double R = 0.5 * h, dn = 0.05 * R, mass = m.rho * h * h * h;
-    const double Gs = m.E / (2 * (2 - m.nu) * (1 + m.nu)), St = 8 * Gs * std::sqrt(R * dn);
+    const double Gw = m.E / (2 * (2 - m.nu) * (1 + m.nu));
+    const double Stw = 8 * Gw * std::sqrt(R * dn), Stp = 8 * 0.5 * Gw * std::sqrt(0.5 * R * dn);
     const double z = 0.5 * detail::hertz_damping_for_restitution(m.restitution);
-    const double dt_t = 2.0 / std::sqrt(St * 3.5 / mass) * (std::sqrt(1 + z * z) - z);
-    CHECK(s.contact_stable_dt() == doctest::Approx(dt_t).epsilon(1e-9));
+    const double dt_spin = 2.0 / std::sqrt((Stw + 6 * Stp) * 2.5 / mass) * (std::sqrt(1 + z * z) - z);
+    CHECK(s.contact_stable_dt() == doctest::Approx(dt_spin).epsilon(1e-9));
     const double G = m.E / (2 * (1 + m.nu));
     CHECK(s.rayleigh_dt() == doctest::Approx(3.141592653589793 * R * std::sqrt(m.rho / G) / (0.1631 * m.nu + 0.8766)));
   }
@@ -332,5 +337,94 @@ TEST_CASE("stable step: contact limits a DEM scene, the bond limit a PD block; b
     CHECK(s.stable_dt() == s.bond_stable_dt());
     CHECK(s.contact_stable_dt() > s.bond_stable_dt());
     CHECK(std::string(to_string(s.stable_dt_limit())) == "bond");
+  }
+}
+
+TEST_CASE("checkpoint restart with contact: the resumed run is bitwise the uninterrupted one") {
+  // A damaged PD block (30 % of the bonds broken: free nodes, fragments,
+  // sliding contacts with history) on a frictional floor under a moving wall.
+  const double h = 1e-3;
+  auto make = [&] {
+    Scene scene(h);
+    scene.add_body(Box(Vec3d::Zero(), Vec3d::Constant(6 * h)), soft(0.5, 0.4), "block");
+    SolverConfig cfg;
+    cfg.quiet = true;
+    cfg.gravity = {0.3, 0, -9.81};
+    auto s = std::make_unique<DemSolver>(scene, unbreakable(1e7, h), cfg);
+    s->add_wall({.point = {0, 0, 0}, .normal = {0, 0, 1}, .friction = 0.4, .name = "floor"});
+    s->add_wall({.point = {0, 0, 6 * h}, .normal = {0, 0, -1}, .velocity = {0.001, 0, -0.05}, .friction = 0.4,
+                 .name = "ram"});
+    s->set_time_step(0.5 * s->stable_dt());
+    return s;
+  };
+  auto a = make();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (auto& d : a->bond_history())
+    if (u(rng) < 0.3) d = Law::broken_history();
+  for (std::size_t i = 0; i < a->num_nodes(); ++i) a->state().v.set(i, 0.05 * Vec3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+  a->run(300);
+  const auto path = std::filesystem::temp_directory_path() / ("pdem_contact_ckpt_" + std::to_string(rng()) + ".bin");
+  io::save_checkpoint(*a, path);
+  a->run(400);
+  auto b = make();
+  io::load_checkpoint(*b, path);
+  std::filesystem::remove(path);
+  b->run(400);
+  CHECK(a->num_contacts() > 50);
+  CHECK(same_bits(a->state().u, b->state().u));
+  CHECK(same_bits(a->state().v, b->state().v));
+  CHECK(same_bits(a->angular_velocity(), b->angular_velocity()));
+  CHECK(same_bits(a->contact_force(), b->contact_force()));
+  CHECK(a->wall_force(1) == b->wall_force(1));
+  CHECK(a->wall_position(1) == b->wall_position(1));
+  auto c = make();
+  c->add_wall({.point = {0, 0, 0}, .normal = {1, 0, 0}});
+  CHECK_THROWS_WITH(io::load_checkpoint(*c, path.string() + ".missing"), doctest::Contains("cannot open"));
+}
+
+TEST_CASE("the contact step limit holds for a compressed frictional packing: 0.95 of it stays bounded over 4000 steps") {
+  // 216 free spheres in a simple cubic packing pressed by six walls to the
+  // reference overlap (5 % of R at every contact), elastic, seeded with
+  // small velocities and spins. Measured: the packing diverges from 1.7 times
+  // the estimate (mu = 0 and 0.5); the pair estimate it replaced sat at
+  // 1.49 times it.
+  const double h = 1e-3, R = 0.5 * h;
+  const int n = 6;
+  for (double mu : {0.0, 0.5}) {
+    CAPTURE(mu);
+    Scene sc(h);
+    Material m = soft(1.0, mu);
+    sc.add_body(Box(Vec3d::Zero(), Vec3d::Constant(n * h)), m, "grains");
+    SolverConfig cfg;
+    cfg.quiet = true;
+    DemSolver s(sc, unbreakable(m.E, h), cfg);
+    for (auto& d : s.bond_history()) d = Law::broken_history();
+    const double c = 0.025;  // face overlaps 2 c h = 0.05 R
+    const Vec3d ctr = Vec3d::Constant(0.5 * n * h);
+    s.set_displacement([&](const Vec3d& X) { return Vec3d(-c * (X - ctr)); });
+    const double x0 = 0.5 * h + c * (ctr.x() - 0.5 * h) - 0.95 * R;  // wall overlap 0.05 R
+    for (int a = 0; a < 3; ++a)
+      for (int side = 0; side < 2; ++side)
+        s.add_wall({.point = Vec3d::Unit(a) * (side == 0 ? x0 : n * h - x0),
+                    .normal = Vec3d::Unit(a) * (side == 0 ? 1.0 : -1.0), .friction = mu});
+    std::mt19937_64 rng(1);
+    std::normal_distribution<double> g(0, 1);
+    for (std::size_t i = 0; i < s.num_nodes(); ++i) {
+      s.angular_velocity().set(i, 1e-3 * Vec3d(g(rng), g(rng), g(rng)));
+      s.state().v.set(i, 1e-6 * Vec3d(g(rng), g(rng), g(rng)));
+    }
+    s.set_time_step(0.95 * s.contact_stable_dt());
+    double ke_max = 0.0;
+    CHECK_NOTHROW(for (int k = 0; k < 4000; ++k) {
+      s.step();
+      const Diagnostics d = s.diagnostics();
+      ke_max = std::max(ke_max, d.kinetic + d.rotational);
+    });
+    // The elastic energy stored at 5 % overlap bounds what can become kinetic.
+    const double Es = 0.5 * m.E / (1 - m.nu * m.nu), dn = 0.05 * R;
+    const double U0 = 3.0 * n * n * (n + 1) * 8.0 / 15.0 * Es * std::sqrt(0.5 * R) * std::pow(dn, 2.5);
+    MESSAGE("mu " << mu << ": largest kinetic energy " << ke_max / U0 << " of the stored contact energy");
+    CHECK(ke_max < U0);
   }
 }

@@ -73,6 +73,14 @@ inline constexpr std::size_t omp_min_items = 4096;
 struct NoContactState {};
 static_assert(std::is_empty_v<NoContactState>);
 
+/// The solver's contact accessors: C (their template argument, defaulted
+/// to the solver's contact law) is that law and is enabled.
+template <class C, class Contact>
+constexpr bool contact_enabled() {
+  if constexpr (requires { C::enabled; }) return C::enabled && std::is_same_v<C, Contact>;
+  else return false;
+}
+
 /// True unless C is an enabled contact law on another scalar type than T.
 template <class C, class T>
 constexpr bool contact_scalar_matches() {
@@ -271,6 +279,59 @@ public:
     m_built = true;
   }
 
+  // ------------------------------------------------------------ checkpoint
+
+  /// Writes the contact state (angular velocities, last contact forces and
+  /// torques, walls, per-contact tangential history) to a checkpoint writer
+  /// `o` with `o.pod(x)` and `o.vec(std::vector)` (pdem::io::detail::Out).
+  template <class O>
+  void save(O& o) const {
+    for (const Field3<T>* f : {&m_omega, &m_tq, &m_fc}) {
+      o.vec(f->x);
+      o.vec(f->y);
+      o.vec(f->z);
+    }
+    o.pod(std::uint64_t(m_active));
+    o.pod(std::uint64_t(m_walls.size()));
+    for (const WallData& w : m_walls) {
+      for (const Vec3d* v : {&w.disp, &w.wall.velocity, &w.force})
+        for (int c = 0; c < 3; ++c) o.pod((*v)[c]);
+      save_list(o, w.nodes, w.ft, nullptr);
+    }
+    o.pod(std::uint64_t(m_pi.size()));
+    o.vec(m_pi);
+    save_list(o, m_pj, m_pft, &m_ptouch);
+  }
+
+  /// Reads what save() wrote (reader `in` with `in.pod<V>()` and
+  /// `in.vec(v, n, what)`, pdem::io::detail::In), then rebuilds the lists at
+  /// the restored positions, carrying the restored history: the run goes on
+  /// bitwise as if uninterrupted. The walls must have been added already.
+  template <class I>
+  void load(I& in, const NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact) {
+    const std::size_t n = s.size();
+    for (Field3<T>* f : {&m_omega, &m_tq, &m_fc}) {
+      in.vec(f->x, n, "a contact node field");
+      in.vec(f->y, n, "a contact node field");
+      in.vec(f->z, n, "a contact node field");
+    }
+    m_active = std::size_t(in.template pod<std::uint64_t>());
+    const auto nw = in.template pod<std::uint64_t>();
+    detail::require(nw == m_walls.size(), "checkpoint walls", nw,
+                    ("the solver has " + std::to_string(m_walls.size()) +
+                     " walls: add the same walls, in the same order, before loading")
+                        .c_str());
+    for (WallData& w : m_walls) {
+      for (Vec3d* v : {&w.disp, &w.wall.velocity, &w.force})
+        for (int c = 0; c < 3; ++c) (*v)[c] = in.template pod<double>();
+      load_list(in, w.nodes, w.ft, nullptr);
+    }
+    const auto np = in.template pod<std::uint64_t>();
+    in.vec(m_pi, np, "the contact pair list");
+    load_list(in, m_pj, m_pft, &m_ptouch);
+    rebuild(s, fam, intact);
+  }
+
   // ------------------------------------------------------------ outputs
 
   std::size_t num_contacts() const noexcept { return m_active; }
@@ -316,6 +377,25 @@ private:
     Field3<T> ft, F, tq;             // per listed node
   };
 
+  template <class O>
+  static void save_list(O& o, const std::vector<index_t>& idx, const Field3<T>& ft, const std::vector<std::uint8_t>* t) {
+    o.pod(std::uint64_t(idx.size()));
+    o.vec(idx);
+    o.vec(ft.x);
+    o.vec(ft.y);
+    o.vec(ft.z);
+    if (t) o.vec(*t);
+  }
+  template <class I>
+  static void load_list(I& in, std::vector<index_t>& idx, Field3<T>& ft, std::vector<std::uint8_t>* t) {
+    const auto m = std::size_t(in.template pod<std::uint64_t>());
+    in.vec(idx, m, "a contact list");
+    in.vec(ft.x, m, "a contact history");
+    in.vec(ft.y, m, "a contact history");
+    in.vec(ft.z, m, "a contact history");
+    if (t) in.vec(*t, m, "a contact list");
+  }
+
   static bool same(const Material& a, const Material& b) {
     return a.E == b.E && a.nu == b.nu && a.rho == b.rho && a.restitution == b.restitution && a.friction == b.friction;
   }
@@ -334,22 +414,36 @@ private:
     return vec(s.X.x[i] + s.u.x[i], s.X.y[i] + s.u.y[i], s.X.z[i] + s.u.z[i]);
   }
 
-  // Contact limits of the time step over every pair of material classes and
-  // every class against a rigid wall (walls may be added later).
+  // Contact limit of the time step: the stiffest mode of a node of class a
+  // in a simple cubic packing of nodes of class b (the worst b) that touches
+  // a rigid wall, all contacts at the reference overlap. Row-sum bounds of
+  // stiffness over mass, per mode (R^2 / I = 2.5 / m):
+  //   normal, along an axis:  bulk (2 + 2) Sn_ab / m_a, at the wall (Sn_w + 2 Sn_ab) / m_a;
+  //   tangential translation: bulk 4 St_ab / m_a,       at the wall (St_w + 2 St_ab) / m_a;
+  //   uniform spin (the 4 contacts in the plane of rotation slip by 2 R theta,
+  //   the highest mode of a chain: omega^2 = (St/m)(7 + 3 cos q), largest at q = 0):
+  //                           bulk 8 St_ab R^2 / I_a,   at the wall (St_w + 6 St_ab) R^2 / I_a.
+  // dt = 2/omega (sqrt(1 + zeta^2) - zeta) with the largest damping ratio.
+  // An isolated pair is less stiff (omega^2 = Sn/m*, or 7 St/m with
+  // rolling); estimating from it lets a frictional packing run at
+  // 2.4 / omega for its spin mode at 0.8 of the estimate (unstable).
   void stable_limits() {
     const double V = m_h * m_h * m_h, R = m_R, dn = m_cfg.dt_overlap * R;
-    // Sliding with rolling: 1/m_t = 1/m + R^2/I = 3.5/m per free sphere.
     m_dt_contact = std::numeric_limits<double>::infinity();
     m_dt_rayleigh = std::numeric_limits<double>::infinity();
-    for (std::size_t a = 0; a < m_mats.size(); ++a) {
-      const double ma = m_mats[a].rho * V;
+    const std::size_t U = m_mats.size();
+    for (std::size_t a = 0; a < U; ++a) {
+      const double ma = m_mats[a].rho * V, Ia = 0.4 * ma * R * R;
       m_dt_rayleigh = std::min(m_dt_rayleigh, double(Law::rayleigh_dt(m_mats[a], R)));
-      m_dt_contact = std::min(m_dt_contact, double(Law::critical_dt(Law::wall(m_mats[a], 0.0), R, ma, 3.5 / ma, dn)));
-      for (std::size_t b = 0; b < m_mats.size(); ++b) {
-        const double mb = m_mats[b].rho * V;
-        m_dt_contact =
-            std::min(m_dt_contact, double(Law::critical_dt(m_pairs[a * m_mats.size() + b], 0.5 * R, ma * mb / (ma + mb),
-                                                           3.5 / ma + 3.5 / mb, dn)));
+      const pair_type w = Law::wall(m_mats[a], 0.0);
+      const double Snw = double(Law::normal_stiffness(w, R, dn)), Stw = double(Law::tangential_stiffness(w, R, dn));
+      for (std::size_t b = 0; b < U; ++b) {
+        const pair_type& p = m_pairs[a * U + b];
+        const double Sn = double(Law::normal_stiffness(p, 0.5 * R, dn)), St = double(Law::tangential_stiffness(p, 0.5 * R, dn));
+        const double w2 = std::max({4.0 * Sn / ma, (Snw + 2.0 * Sn) / ma, 4.0 * St / ma, (Stw + 2.0 * St) / ma,
+                                    8.0 * St * R * R / Ia, (Stw + 6.0 * St) * R * R / Ia});
+        const double z = std::max(double(Law::damping_ratio(p)), double(Law::damping_ratio(w)));
+        m_dt_contact = std::min(m_dt_contact, 2.0 / std::sqrt(w2) * (std::sqrt(1.0 + z * z) - z));
       }
     }
   }

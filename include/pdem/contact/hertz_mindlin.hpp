@@ -233,18 +233,9 @@ struct HertzMindlin {
     return 8.0 * double(p.Gstar) * std::sqrt(Rs * dn);
   }
 
-  /// Stable explicit step [s] of one contact at overlap dn: the smaller of
-  /// the normal mode (stiffness Sn, mass m*) and the tangential-rotational
-  /// mode (stiffness St, inverse mass `inv_mt` of the sliding motion,
-  /// 1/m_i + 1/m_j + R_i^2/I_i + R_j^2/I_j for free spheres), each
-  /// 2/omega (sqrt(1 + zeta^2) - zeta) with the damping ratio zeta = gamma/2.
-  static double critical_dt(const Pair& p, double Rs, double ms, double inv_mt, double dn) {
-    const double z = 0.5 * double(p.gamma);
-    const double red = std::sqrt(1.0 + z * z) - z;
-    const double wn = std::sqrt(normal_stiffness(p, Rs, dn) / ms);
-    const double wt = std::sqrt(tangential_stiffness(p, Rs, dn) * inv_mt);
-    return 2.0 / std::max(wn, wt) * red;
-  }
+  /// Damping ratio of the contact oscillator, zeta = gamma / 2 [-]
+  /// (c = gamma sqrt(S m*) against the critical 2 sqrt(S m*)).
+  static double damping_ratio(const Pair& p) { return 0.5 * double(p.gamma); }
 
   /// Rayleigh time of a sphere of radius R [m] of material `m`:
   /// pi R sqrt(rho / G) / (0.1631 nu + 0.8766) [s] (Li, Xu & Thornton 2005),
