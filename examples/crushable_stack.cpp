@@ -38,6 +38,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -224,6 +225,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     j.set("simulated_time_s", s.time());
     j.set("wall_time_s", wall_time());
     j.set("setup_time_s", setup_s);
+    j.set("cpu_time_s", double(std::clock()) / CLOCKS_PER_SEC);  // all threads; wall time >> cpu time / threads means a shared machine
     Json geo = Json::object();
     geo.set("diameter_m", D);
     geo.set("thickness_m", g.thickness);

@@ -31,6 +31,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -204,6 +205,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     summary.set("simulated_time_s", s.time());
     summary.set("wall_time_s", wall_s);
     summary.set("setup_time_s", setup_s);
+    summary.set("cpu_time_s", double(std::clock()) / CLOCKS_PER_SEC);  // all threads; wall time >> cpu time / threads means a shared machine
     Json geo = Json::object();
     geo.set("diameter_m", D);
     geo.set("thickness_m", t);
