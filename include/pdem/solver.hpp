@@ -137,7 +137,7 @@ public:
     if constexpr (Contact::enabled) m_contact.kick_rotation(m_state, m_intact, T(0.5 * m_dt));
     m_integ.before_force(m_state, T(m_dt));
     if constexpr (Contact::enabled) {
-      m_contact.advance_walls(m_dt);
+      m_contact.advance_walls(m_time + m_dt, m_dt);
       m_contact.set_history_dt(m_dt);  // only this evaluation advances the tangential history
     }
     compute_forces();
@@ -405,7 +405,7 @@ public:
     static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::add_wall: walls need a contact law, e.g. "
                                     "Solver<BilinearSoftening<double>, HertzMindlin<double>>");
     if constexpr (Contact::enabled) {
-      const int id = m_contact.add_wall(w);
+      const int id = m_contact.add_wall(w, m_time);
       m_forces_stale = true;
       return id;
     } else return -1;
@@ -431,7 +431,8 @@ public:
     if constexpr (Contact::enabled) return m_contact.wall_displacement(id);
     else return 0.0;
   }
-  /// Prescribes the velocity of wall `id` from now on [m/s].
+  /// Prescribes the velocity of wall `id` from now on [m/s] (a wall with a
+  /// `motion` history keeps following it).
   template <class C = Contact>
   void set_wall_velocity(int id, const Vec3d& v) {
     static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::set_wall_velocity: walls need a contact law");

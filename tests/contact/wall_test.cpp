@@ -305,3 +305,39 @@ TEST_CASE("a PD block on an inclined wall stays when tan(theta) < mu and slides 
     }
   }
 }
+
+TEST_CASE("wall with a displacement history: it sits at point + u(t) and carries a resting node with it") {
+  // u(t) = A (1 - cos(w t)) along z: slow (the node's contact frequency is
+  // far above w) and gentle (peak acceleration A w^2 = g / 5), so the node
+  // stays on the wall and follows it at the static Hertz overlap.
+  const double h = 1e-3, R = 0.5 * h, g = 9.81, A = 1e-4, w = std::sqrt(0.2 * g / A);
+  Scene scene(h);
+  Material m;
+  m.restitution = 0.3;
+  add_free_node(scene, {0, 0, R}, m);
+  SolverConfig cfg;
+  cfg.quiet = true;
+  cfg.gravity = {0, 0, -g};
+  DemSolver s(scene, unbreakable(m.E, h), cfg);
+  const int id = s.add_wall({.point = {0, 0, 0}, .normal = {0, 0, 1}, .name = "shaker",
+                             .motion = [&](double t) { return Vec3d(0, 0, A * (1 - std::cos(w * t))); }});
+  s.set_time_step(0.2 * s.stable_dt());
+  s.run(2000);  // settle
+  double worst = 0.0, vworst = 0.0, pworst = 0.0;
+  while (s.time() < 2 * 3.141592653589793 / w) {
+    s.step();
+    const double u = A * (1 - std::cos(w * s.time()));
+    pworst = std::max({pworst, std::abs(s.wall_position(id).z() - u), std::abs(s.wall_displacement(id) - u)});
+    vworst = std::max(vworst, std::abs(s.wall(id).velocity.z() - A * w * std::sin(w * (s.time() - 0.5 * s.dt()))));
+    const double gap = s.state().X.z[0] + s.state().u.z[0] - u - R;  // minus the overlap
+    worst = std::max(worst, std::abs(gap));
+  }
+  const double mass = m.rho * h * h * h, Es = m.E / (1 - m.nu * m.nu);
+  const double dn_static = std::pow(3.0 * mass * 1.2 * g / (4.0 * Es * std::sqrt(R)), 2.0 / 3.0);
+  MESSAGE("largest overlap " << worst << " m (static overlap at 1.2 g " << dn_static << " m); wall velocity error "
+                             << vworst << " m/s of A w = " << A * w);
+  CHECK(pworst < 1e-15);
+  CHECK(s.num_contacts() == 1);
+  CHECK(worst < 1.5 * dn_static);
+  CHECK(vworst < 1e-6 * A * w);
+}

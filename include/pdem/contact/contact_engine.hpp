@@ -139,11 +139,15 @@ public:
 
   // ------------------------------------------------------------ walls
 
-  int add_wall(const Wall& w) {
+  int add_wall(const Wall& w, double time = 0.0) {
     w.validate();
     WallData d;
     d.wall = w;
     d.wall.normal.normalize();
+    if (d.wall.motion) {
+      d.disp = d.wall.motion(time);
+      detail::require(d.disp.allFinite(), "Wall.motion", d.disp.transpose(), "must return a finite displacement");
+    }
     const std::size_t U = m_mats.size();
     d.pairs.resize(U);
     for (std::size_t c = 0; c < U; ++c) d.pairs[c] = Law::wall(m_mats[c], w.friction);
@@ -168,9 +172,19 @@ public:
   }
   std::size_t num_walls() const noexcept { return m_walls.size(); }
 
-  /// Moves every wall by its velocity over dt [s] (the drift of the step).
-  void advance_walls(double dt) {
-    for (WallData& w : m_walls) w.disp += dt * w.wall.velocity;
+  /// Moves every wall over the step dt [s] that ends at time t [s] (the
+  /// drift of the step): by its velocity, or to point + motion(t).
+  void advance_walls(double t, double dt) {
+    for (WallData& w : m_walls) {
+      if (w.wall.motion) {
+        const Vec3d d = w.wall.motion(t);
+        detail::require(d.allFinite(), "Wall.motion", d.transpose(), "must return a finite displacement");
+        if (dt > 0.0) w.wall.velocity = (d - w.disp) / dt;
+        w.disp = d;
+      } else {
+        w.disp += dt * w.wall.velocity;
+      }
+    }
   }
 
   // ------------------------------------------------------------ stepping

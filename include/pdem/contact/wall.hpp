@@ -5,6 +5,7 @@
 #include <pdem/types.hpp>
 
 #include <cmath>
+#include <functional>
 #include <string>
 
 namespace pdem {
@@ -25,6 +26,11 @@ struct Wall {
   Vec3d velocity = Vec3d::Zero();  ///< prescribed velocity [m/s]
   double friction = 0.0;           ///< Coulomb friction coefficient node-wall [-]
   std::string name{};              ///< label for outputs and CSV column names (default "wall<id>")
+  /// Optional prescribed displacement history u(t) of the plane [m] at
+  /// solver time t [s]: when set, the wall sits at point + u(t) and moves
+  /// each step with the velocity (u(t + dt) - u(t)) / dt (`velocity` is
+  /// then ignored). u(0) = 0 puts it at `point` at t = 0.
+  std::function<Vec3d(double)> motion{};
 
   /// Throws pdem::InvalidArgument naming the first bad field ("Wall.normal",
   /// "Wall.point", "Wall.velocity", "Wall.friction").
