@@ -8,8 +8,6 @@
 
 #include <doctest/doctest.h>
 
-#include <omp.h>
-
 #include <cmath>
 
 using namespace pdem;
@@ -44,13 +42,10 @@ EnergyRecord vibrate(long long steps, Vec3d* centre_u = nullptr) {
 
 TEST_CASE("float precision: 100,000 undamped steps 0.15 m from the origin; energy within 5 %, mean drift < 0.1 %, "
           "float's mean energy within 0.2 % of double's") {
-  // 64 nodes: a thread team would cost more than it saves.
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
+  const OneThread one_thread;  // small body: see stability_helpers.hpp
   Vec3d ud, uf;
   const EnergyRecord d = vibrate<double>(100000, &ud);
   const EnergyRecord f = vibrate<float>(100000, &uf);
-  omp_set_num_threads(threads);
   MESSAGE("double: E within " << d.spread() << " of E0, mean drift " << d.drift() << " (first vs last 10,000 steps)");
   MESSAGE("float:  E within " << f.spread() << " of E0, mean drift " << f.drift() << "; final E float / double - 1 = "
                               << f.late / d.late - 1 << ", corner displacement difference "
