@@ -68,7 +68,16 @@ public:
     body.count = index_t(m_x.size()) - body.first;
     detail::require(body.count > 0, ("Scene.add_body(" + body.name + ").nodes").c_str(), 0,
                     "the shape contains no lattice node: the body is empty (shape smaller than h?)");
-    check_overlap(body);
+    try {
+      check_overlap(body);
+    } catch (...) {
+      // A rejected body leaves the scene as it was (no orphan nodes).
+      m_x.resize(std::size_t(body.first));
+      m_y.resize(std::size_t(body.first));
+      m_z.resize(std::size_t(body.first));
+      m_body.resize(std::size_t(body.first));
+      throw;
+    }
     m_bodies.push_back(std::move(body));
     return m_bodies.back().id;
   }
