@@ -70,6 +70,17 @@ long long iterate_to(S& s, double L, double tol, long long max_it) {
   return -1;
 }
 
+// One OpenMP thread for the scope: these bars have 640 nodes, where a
+// fork-join per loop costs more than the loop (and spinning team threads
+// crawl on an oversubscribed machine). The thread test sets its own counts.
+struct OneThread {
+  int before = omp_get_max_threads();
+  OneThread() { omp_set_num_threads(1); }
+  ~OneThread() { omp_set_num_threads(before); }
+  OneThread(const OneThread&) = delete;
+  OneThread& operator=(const OneThread&) = delete;
+};
+
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
@@ -79,6 +90,7 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 
 TEST_CASE_TEMPLATE("ADR: bar held at one end, displaced at the other, reaches the linear static field u = eps X", T,
                    double, float) {
+  const OneThread one_thread;
   const int nx = 40;
   const double L = nx * h;
   pdem::SolverConfig cfg;
@@ -98,6 +110,7 @@ TEST_CASE_TEMPLATE("ADR: bar held at one end, displaced at the other, reaches th
 }
 
 TEST_CASE("ADR: converges where undamped explicit dynamics (velocity Verlet, same bar) keeps oscillating") {
+  const OneThread one_thread;
   const int nx = 40;
   const double L = nx * h;
   pdem::SolverConfig cfg;
@@ -123,6 +136,7 @@ TEST_CASE("ADR: converges where undamped explicit dynamics (velocity Verlet, sam
 }
 
 TEST_CASE("ADR: general homogeneous deformation u = A X of a block (stretch + shear, all dofs free inside)") {
+  const OneThread one_thread;
   // Boundary shell one horizon thick prescribed with u = A X; the 6^3
   // interior nodes start at rest at u = 0 and must reach A X.
   const int n = 12;
@@ -183,6 +197,7 @@ TEST_CASE("ADR: bitwise identical for 1 and 2 threads (c_n summed in fixed block
 }
 
 TEST_CASE("ADR: free dofs do not depend on the solver's dt, which neither warns nor is refused above the explicit limit") {
+  const OneThread one_thread;
   const int nx = 40;
   const double L = nx * h;
   pdem::SolverConfig cfg;
@@ -202,6 +217,7 @@ TEST_CASE("ADR: free dofs do not depend on the solver's dt, which neither warns 
 }
 
 TEST_CASE("ADR: prescribed velocities advance by v dt per iteration; gravity-free fixed dofs stay put") {
+  const OneThread one_thread;
   const int nx = 20;
   const double L = nx * h;
   pdem::SolverConfig cfg;
@@ -222,6 +238,7 @@ TEST_CASE("ADR: prescribed velocities advance by v dt per iteration; gravity-fre
 }
 
 TEST_CASE("ADR: a safety factor below 1 and a scene without bonds are refused with the reason") {
+  const OneThread one_thread;
   CHECK_THROWS_WITH_AS(Adr(0.5), doctest::Contains("below 1"), pdem::InvalidArgument);
   // The lattice is centred on the shape's box: of the 8 lattice points of
   // a 2h cube only the one below its centre is kept.
