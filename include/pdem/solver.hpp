@@ -7,6 +7,7 @@
 #include <pdem/contact/contact_engine.hpp>
 #include <pdem/contact/no_contact.hpp>
 #include <pdem/contact/wall.hpp>
+#include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/velocity_verlet.hpp>
@@ -309,7 +310,7 @@ public:
   std::vector<T> damage() const {
     const std::size_t n = m_state.size();
     std::vector<T> phi(n, T(0));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       double all = 0.0, intact = 0.0;
       for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) {
@@ -329,7 +330,7 @@ public:
     std::array<std::vector<T>, 6> sig;
     for (auto& s : sig) s.assign(n, T(0));
     auto body = [&](auto pv, auto sc) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
       for (std::size_t i = 0; i < n; ++i) {
         double a[6] = {0, 0, 0, 0, 0, 0};
         for_each_bond<decltype(pv)::value, decltype(sc)::value>(i, [&](std::size_t k, index_t j, const T e[3],
@@ -364,7 +365,7 @@ public:
     if constexpr (Contact::enabled) d.rotational = m_contact.rotational_energy(m_state);
     d.bonds = (long long)m_fam.num_bonds();
     long long broken = 0;
-#pragma omp parallel for reduction(+ : broken) schedule(static)
+#pragma omp parallel for if (m_hist.size() > detail::omp_min_items) reduction(+ : broken) schedule(static)
     for (std::size_t k = 0; k < m_hist.size(); ++k) broken += Law::is_broken(m_hist[k]) ? 1 : 0;
     d.broken_bonds = broken;
     return d;
@@ -375,7 +376,7 @@ public:
     const std::size_t n = m_state.size();
     std::vector<double> wi(n, 0.0);
     auto body = [&](auto pv, auto sc) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
       for (std::size_t i = 0; i < n; ++i) {
         double a = 0.0;
         for_each_bond<decltype(pv)::value, decltype(sc)::value>(
@@ -742,7 +743,7 @@ private:
     T* __restrict fz = m_state.f.z.data();
     index_t* __restrict intact = m_intact.data();
     const Law* laws = m_laws.data();
-#pragma omp parallel for schedule(dynamic, 512)
+#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(dynamic, 512)
     for (std::size_t i = 0; i < n; ++i) {
       const Law law = laws[body[i]];
       const T Xi = X[i], Yi = Y[i], Zi = Z[i], uxi = ux[i], uyi = uy[i], uzi = uz[i];
@@ -779,7 +780,7 @@ private:
     const std::size_t n = m_state.size();
     const T vmax2 = T(m_max_speed * m_max_speed);
     int bad = 0;
-#pragma omp parallel for reduction(| : bad) schedule(static)
+#pragma omp parallel for if (n > detail::omp_min_items) reduction(| : bad) schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       const T v2 = m_state.v.x[i] * m_state.v.x[i] + m_state.v.y[i] * m_state.v.y[i] + m_state.v.z[i] * m_state.v.z[i];
       const T u = m_state.u.x[i] + m_state.u.y[i] + m_state.u.z[i];

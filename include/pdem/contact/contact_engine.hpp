@@ -5,6 +5,7 @@
 
 #include <pdem/concepts.hpp>
 #include <pdem/contact/wall.hpp>
+#include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/scene/scene.hpp>
@@ -67,7 +68,6 @@ namespace detail {
 /// Loops over fewer items than this run serially: the fork-join of an
 /// OpenMP region costs more than a few thousand contacts, and much more on
 /// a loaded machine.
-inline constexpr std::size_t omp_min_items = 4096;
 
 /// What the solver stores for NoContact: nothing.
 struct NoContactState {};

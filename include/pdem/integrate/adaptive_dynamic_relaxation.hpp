@@ -3,6 +3,7 @@
 /// under fixed loads, reached by damped fictitious dynamics.
 
 #include <pdem/concepts.hpp>
+#include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 
@@ -142,7 +143,7 @@ struct AdaptiveDynamicRelaxation {
     const double ddt = double(dt);
     const std::uint8_t* __restrict fix = s.fix.data();
     const T* __restrict m = s.mass.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (n > detail::omp_min_items) schedule(static)
     for (std::size_t i = 0; i < n; ++i)
       for (int a = 0; a < 3; ++a) {
         const std::size_t c = std::size_t(a);
@@ -197,7 +198,7 @@ private:
   void reduce(const NodeState<T>& s) {
     const std::size_t n = s.size(), nb = m_partial.size();
     const bool have_prev = m_iterations > 0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for if (n > detail::omp_min_items) schedule(static)
     for (std::size_t b = 0; b < nb; ++b) {
       double num = 0.0, den = 0.0, res = 0.0;
       const std::size_t end = std::min(n, (b + 1) * block);

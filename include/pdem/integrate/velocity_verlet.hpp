@@ -2,6 +2,7 @@
 /// Velocity Verlet (kick-drift-kick) with prescribed-velocity dofs.
 
 #include <pdem/concepts.hpp>
+#include <pdem/detail/parallel.hpp>
 #include <pdem/integrate/node_state.hpp>
 
 namespace pdem {
@@ -22,7 +23,7 @@ struct VelocityVerlet {
     const T* __restrict vx = s.v.x.data();
     const T* __restrict vy = s.v.y.data();
     const T* __restrict vz = s.v.z.data();
-#pragma omp parallel for simd schedule(static)
+#pragma omp parallel for simd if (n > detail::omp_min_items) schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       ux[i] += dt * vx[i];
       uy[i] += dt * vy[i];
@@ -47,7 +48,7 @@ struct VelocityVerlet {
       const std::uint8_t* __restrict fix = s.fix.data();
       const T g = s.gravity[c];
       const std::uint8_t bit = std::uint8_t(1u << c);
-#pragma omp parallel for simd schedule(static)
+#pragma omp parallel for simd if (n > detail::omp_min_items) schedule(static)
       for (std::size_t i = 0; i < n; ++i) {
         const T nv = v[i] + h * (f[i] * im[i] + g);
         v[i] = (fix[i] & bit) ? vf[i] : nv;
