@@ -206,6 +206,7 @@ check(all(b >= a - 1e-15 for a, b in zip(eps, eps[1:])), "dc: axial strain never
 peak = max(sig)
 ipk = sig.index(peak)
 check(abs(peak - s["peak_tensile_stress_Pa"]) <= 1e-9 * peak, "dc: summary peak = CSV maximum")
+check(s.get("peak_detected") is True, "dc: summary.json says the peak was detected")
 check(sig[-1] < 0.9 * peak and ipk < len(sig) - 1, f"dc: a peak exists ({peak / 1e3:.2f} kPa at {100 * eps[ipk]:.2f} %, "
       f"final {sig[-1] / 1e3:.2f} kPa)")
 # Linear fit of the rising branch between 15 % and 50 % of the peak.
