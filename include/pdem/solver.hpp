@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <limits>
 #include <span>
@@ -579,11 +580,14 @@ public:
     return double(m_state.volume[std::size_t(j)]) * m_horizon.weight(ref_length(i, j)) *
            surface_factor(i, std::size_t(j));
   }
-  /// Bytes of bond storage per directed bond (neighbour index + history,
-  /// plus the row offsets amortised).
+  /// Bytes of bond storage per directed bond (neighbour index + history +
+  /// packed lattice offset, plus the row offsets and the stencil table
+  /// amortised).
   double bond_bytes_per_bond() const noexcept {
-    return double(sizeof(index_t) + sizeof(history_type)) +
-           double(sizeof(offset_t) * m_fam.offsets.size()) / double(std::max<std::size_t>(1, m_fam.num_bonds()));
+    const double nb = double(std::max<std::size_t>(1, m_fam.num_bonds()));
+    return double(sizeof(index_t) + sizeof(history_type)) + double(sizeof(stencil_t) * m_sid.size()) / nb +
+           double(sizeof(offset_t) * m_fam.offsets.size() +
+                  sizeof(T) * (m_stencil.l0.size() + m_stencil.il0.size())) / nb;
   }
 
 private:
@@ -611,6 +615,7 @@ private:
     const PointSet pts{scene.x(), scene.y(), scene.z(), scene.body_of()};
     m_fam = m_search.build(pts, m_horizon.delta());
     m_hist.assign(m_fam.num_bonds(), Law::intact_history());
+    build_stencil(scene);
     const std::size_t n = m_state.size();
     // Family volumes (surface correction, MODEL.md 4a) over the initial family.
     m_family_volume.assign(n, T(0));
@@ -642,6 +647,66 @@ private:
     }
     if (!std::isfinite(m_dt_crit)) m_dt_crit = 1.0;  // no bonds at all: only contact limits dt
     compute_forces();
+  }
+
+  // Every body lies on a cubic lattice of spacing h (MODEL.md 1), so each
+  // reference bond is xi = h n with n an integer offset inside the horizon
+  // ball (122 of them for m_ratio = 3). Each bond keeps n packed in 16 bits
+  // (5 bits per component), and the bond loop rebuilds xi from it with a few
+  // integer operations and reads 1/|xi| from a table indexed by |n|^2 (a few
+  // dozen entries, in L1), instead of gathering X_j and taking a second square
+  // root and division per bond. The table is exact (h |n| rounded once to T),
+  // which also removes the ULP(|X|)/h stretch noise that differencing
+  // absolute positions costs in float. A point set off the lattice, or a
+  // horizon of 16 h or more, keeps the general loop.
+  void build_stencil(const Scene& scene) {
+    m_lattice = false;
+    m_sid.clear();
+    m_stencil = {};
+    const double h = m_h, r = m_horizon.delta() * (1.0 + 1e-6) / h;
+    const int K = int(std::floor(r));
+    if (K > stencil_kmax) return;
+    for (int n2 = 0; n2 <= 3 * K * K; ++n2) {
+      const double l0 = h * std::sqrt(double(n2));
+      m_stencil.l0.push_back(T(l0));
+      m_stencil.il0.push_back(n2 > 0 ? T(1.0 / l0) : T(0));
+    }
+    const std::size_t n = m_state.size();
+    std::vector<stencil_t> sid(m_fam.num_bonds());
+    bool ok = true;
+#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static) reduction(&& : ok)
+    for (std::size_t i = 0; i < n; ++i) {
+      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) {
+        const std::size_t j = std::size_t(m_fam.neighbors[std::size_t(k)]);
+        const double q[3] = {(scene.x()[j] - scene.x()[i]) / h, (scene.y()[j] - scene.y()[i]) / h,
+                             (scene.z()[j] - scene.z()[i]) / h};
+        unsigned code = 0;
+        for (int c = 0; c < 3; ++c) {
+          const long o = std::lround(q[c]);
+          if (std::abs(q[c] - double(o)) > 1e-6 || std::abs(o) > K) ok = false;
+          code |= unsigned(o + stencil_bias) << (5 * c);
+        }
+        if (!ok) break;
+        sid[std::size_t(k)] = stencil_t(code);
+      }
+    }
+    if (!ok) {
+      m_stencil = {};
+      return;
+    }
+    m_sid = std::move(sid);
+    m_lattice = true;
+  }
+
+  // A bond's lattice offset unpacked (build_stencil): xi = h n [m] and |n|^2.
+  struct LatticeBond {
+    T ex, ey, ez;
+    int n2;
+  };
+  static LatticeBond lattice_offset(unsigned code, T h) noexcept {
+    const int a = int(code & 31u) - stencil_bias, b = int((code >> 5) & 31u) - stencil_bias,
+              c = int(code >> 10) - stencil_bias;
+    return {T(a) * h, T(b) * h, T(c) * h, a * a + b * b + c * c};
   }
 
   double ref_length(std::size_t i, index_t j) const {
@@ -713,11 +778,21 @@ private:
     for (offset_t kk = m_fam.offsets[i]; kk < m_fam.offsets[i + 1]; ++kk) {
       const std::size_t k = std::size_t(kk);
       const index_t j = m_fam.neighbors[k];
-      const T e[3] = {m_state.X.x[std::size_t(j)] - Xi, m_state.X.y[std::size_t(j)] - Yi,
-                      m_state.X.z[std::size_t(j)] - Zi};
+      T e[3], l0;
+      if (m_lattice) {  // the same xi as the bond loop (build_stencil)
+        const LatticeBond b = lattice_offset(m_sid[k], T(m_h));
+        e[0] = b.ex;
+        e[1] = b.ey;
+        e[2] = b.ez;
+        l0 = m_stencil.l0[std::size_t(b.n2)];
+      } else {
+        e[0] = m_state.X.x[std::size_t(j)] - Xi;
+        e[1] = m_state.X.y[std::size_t(j)] - Yi;
+        e[2] = m_state.X.z[std::size_t(j)] - Zi;
+        l0 = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+      }
       const T d[3] = {e[0] + (m_state.u.x[std::size_t(j)] - ui), e[1] + (m_state.u.y[std::size_t(j)] - vi),
                       e[2] + (m_state.u.z[std::size_t(j)] - wi)};
-      const T l0 = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
       const T l = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       f(k, j, e, d, l0, l, bond_weight<PV, SC>(i, j, l0));
     }
@@ -726,6 +801,94 @@ private:
   // The hot loop: force on node i = V_i sum_j f(s_ij) M_ij V_j (paper eq. 1).
   template <bool PV, bool SC>
   void bond_forces() {
+    if (m_lattice) bond_forces_lattice<PV, SC>();
+    else bond_forces_general<PV, SC>();
+  }
+
+  // Lattice bond loop (build_stencil). Per bond it streams the neighbour
+  // index (4 bytes), the packed offset (2 bytes) and the history, gathers
+  // u_j, and rebuilds xi and 1/|xi| without touching X. Every step of a
+  // bond is a select, not a branch, so the loop vectorises across the bonds
+  // of a node: accumulators are kept per lane and summed in a fixed order,
+  // so the result does not depend on the thread count (nor on the vector
+  // width of the target). Vector square roots need -fno-math-errno with
+  // GCC and Clang (pdem never reads errno); without it this falls back to
+  // one bond at a time, which is faster there. docs/performance.md has the
+  // figures.
+  template <bool PV, bool SC>
+  void bond_forces_lattice() {
+    const std::size_t n = m_state.size();
+    const offset_t* __restrict off = m_fam.offsets.data();
+    const index_t* __restrict nbr = m_fam.neighbors.data();
+    const stencil_t* __restrict sid = m_sid.data();
+    history_type* __restrict hist = m_hist.data();
+    const T* __restrict tl0 = m_stencil.l0.data();
+    const T* __restrict til0 = m_stencil.il0.data();
+    const T hh = T(m_h);
+    const T* __restrict ux = m_state.u.x.data();
+    const T* __restrict uy = m_state.u.y.data();
+    const T* __restrict uz = m_state.u.z.data();
+    const T* __restrict vol = m_state.volume.data();
+    const int* __restrict body = m_state.body.data();
+    T* __restrict fx = m_state.f.x.data();
+    T* __restrict fy = m_state.f.y.data();
+    T* __restrict fz = m_state.f.z.data();
+    index_t* __restrict intact = m_intact.data();
+    const Law* laws = m_laws.data();
+#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Law law = laws[body[i]];
+      const T uxi = ux[i], uyi = uy[i], uzi = uz[i];
+      const offset_t k0 = off[i], k1 = off[i + 1];
+      // Adds bond k's force density times V_j to (ax, ay, az) and counts it
+      // in ni when intact.
+      auto bond = [&](offset_t k, T& ax, T& ay, T& az, index_t& ni) {
+        const index_t j = nbr[k];
+        const LatticeBond b = lattice_offset(sid[k], hh);
+        const T dx = b.ex + (ux[j] - uxi), dy = b.ey + (uy[j] - uyi), dz = b.ez + (uz[j] - uzi);
+        const T l = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const T fd = law.update(l * til0[b.n2] - T(1), hist[k]);
+        T w;
+        if constexpr (PV || SC) w = bond_weight<PV, SC>(i, j, tl0[b.n2]);
+        else w = vol[j];
+        const T c = fd * w / l;
+        ax += c * dx;
+        ay += c * dy;
+        az += c * dz;
+        ni += Law::is_broken(hist[k]) ? 0 : 1;
+      };
+      T ax = T(0), ay = T(0), az = T(0);
+      index_t ni = 0;
+#if defined(__NO_MATH_ERRNO__)
+      T lx[lanes] = {}, ly[lanes] = {}, lz[lanes] = {};
+      index_t ln[lanes] = {};
+      offset_t k = k0;
+      for (; k + lanes <= k1; k += lanes) {
+#pragma omp simd
+        for (int l = 0; l < lanes; ++l) bond(k + l, lx[l], ly[l], lz[l], ln[l]);
+      }
+      const int rest = int(k1 - k);
+#pragma omp simd
+      for (int l = 0; l < rest; ++l) bond(k + l, lx[l], ly[l], lz[l], ln[l]);
+      for (int l = 0; l < lanes; ++l) {
+        ax += lx[l];
+        ay += ly[l];
+        az += lz[l];
+        ni += ln[l];
+      }
+#else
+      for (offset_t k = k0; k < k1; ++k) bond(k, ax, ay, az, ni);
+#endif
+      fx[i] = ax * vol[i];
+      fy[i] = ay * vol[i];
+      fz[i] = az * vol[i];
+      intact[i] = ni;
+    }
+  }
+
+  // General bond loop: xi from the reference positions.
+  template <bool PV, bool SC>
+  void bond_forces_general() {
     const std::size_t n = m_state.size();
     const offset_t* __restrict off = m_fam.offsets.data();
     const index_t* __restrict nbr = m_fam.neighbors.data();
@@ -814,6 +977,18 @@ private:
   Families m_fam;
   std::vector<history_type> m_hist;
   std::vector<index_t> m_intact;
+  // Lattice stencil (build_stencil): packed offset of each bond, and
+  // |xi| [m] and 1/|xi| [1/m] by |n|^2.
+  using stencil_t = std::uint16_t;
+  static constexpr int stencil_bias = 15;  // offset components in [-15, 15], 5 bits each
+  static constexpr int stencil_kmax = 15;
+  static constexpr int lanes = 16;  // bond-loop accumulator lanes (one AVX-512 float vector)
+  struct StencilTable {
+    std::vector<T> l0, il0;
+  };
+  bool m_lattice = false;
+  std::vector<stencil_t> m_sid;
+  StencilTable m_stencil;
   std::vector<T> m_family_volume;
   T m_bulk_volume = T(0);
   double m_dt = 0.0, m_dt_crit = 0.0, m_max_speed = 0.0;

@@ -91,7 +91,7 @@ TEST_CASE("Pmb::from_material: s0 = sqrt(5 G0 / (9 K delta)) with the continuum 
 
 TEST_CASE_TEMPLATE("Pmb: linear f = c s until the first s > s0, then zero for ever (irreversible)", T, float, double) {
   const pdem::Pmb<T> law(1e17, 0.01, 3e-3);
-  std::uint8_t hist = law.intact_history();
+  typename pdem::Pmb<T>::history_type hist = law.intact_history();
   CHECK(double(law.update(T(0.005), hist)) == doctest::Approx(1e17 * 0.005).epsilon(1e-6));
   CHECK(double(law.update(T(-0.5), hist)) == doctest::Approx(-1e17 * 0.5).epsilon(1e-6));
   CHECK(double(law.update(T(0.01), hist)) == doctest::Approx(1e15).epsilon(1e-6));  // s = s0: still intact

@@ -63,21 +63,40 @@ struct BilinearSoftening {
   }
 
   /// Force density [N/m^6] at stretch s; updates the damage when s > s1.
+  ///
+  /// Written with selects only, so that the solver's bond loop vectorises:
+  /// the quotient is evaluated for every s and kept only when s > s1 > 0,
+  /// and the float <-> T conversions are unconditional (a conversion that
+  /// the compiler sinks into one branch stops it from if-converting under
+  /// -ftrapping-math). Same values as envelope_damage() and force():
+  /// rounding to float is monotonic, so float(max(T(d), env)) equals
+  /// max(d, float(env)).
   T update(T s, history_type& d) const noexcept {
-    if (s > s1) d = std::max(d, history_type(envelope_damage(s)));
-    return force(s, d);
+    const T e = sc * (s - s1) / (s * (sc - s1));
+    const T env = s >= sc ? T(1) : std::min(std::max(e, T(0)), T(1));
+    const T d0 = T(d);
+    const history_type dn = history_type(s > s1 ? std::max(d0, env) : d0);
+    d = dn;
+    return force_of(s, T(dn));
   }
   /// Force density at stretch s with the current damage (no update).
-  T force(T s, history_type d) const noexcept {
-    if (d >= 1.0f) return T(0);
-    return s < T(0) ? c * s : (T(1) - T(d)) * c * s;
-  }
+  T force(T s, history_type d) const noexcept { return force_of(s, T(d)); }
   /// Recoverable energy per bond, per unit reference length and per V_i V_j [J/m^7].
   T energy(T s, history_type d) const noexcept {
     if (d >= 1.0f) return T(0);
     return T(0.5) * (s < T(0) ? c : (T(1) - T(d)) * c) * s * s;
   }
   T max_stiffness() const noexcept { return c; }
+
+private:
+  // f = c s in compression, (1 - d) c s in tension, 0 once broken (d = 1).
+  T force_of(T s, T d) const noexcept {
+    const T cs = c * s, ft = (T(1) - d) * cs;
+    const T f = s < T(0) ? cs : ft;
+    return d >= T(1) ? T(0) : f;
+  }
+
+public:
   double horizon() const noexcept { return delta; }
 };
 

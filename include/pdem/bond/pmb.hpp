@@ -9,12 +9,16 @@
 namespace pdem {
 
 /// PMB: force density f = c s while the bond is intact; the bond breaks,
-/// for ever, the first time s > s0. History: one byte per bond (0 intact,
-/// 1 broken).
+/// for ever, the first time s > s0. History: a 32-bit flag per bond (0
+/// intact, 1 broken). One byte would do, but the solver's bond loop then
+/// mixes 1-byte and 8-byte lanes and GCC picks a 64-lane vector factor for
+/// rows of ~122 bonds; 4 bytes keep the loop at the width of its 32-bit
+/// neighbour index (docs/performance.md: 2.8e8 -> 3.6e8 bond updates/s in
+/// double on one core).
 template <class T>
 struct Pmb {
   using scalar_type = T;
-  using history_type = std::uint8_t;
+  using history_type = std::uint32_t;
 
   T c;           ///< micromodulus [N/m^6]
   T s0;          ///< critical stretch [-]
