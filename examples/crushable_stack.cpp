@@ -141,6 +141,10 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     const auto file = rec.snapshot(tag);
     const auto png = out / ("damage_" + tag + ".png");
     write_section_png(png, take_section(s, section_nodes, s.damage()), title, "damage [-]", 0.0, 1.0, h);
+    const auto soft_png = out / ("softening_" + tag + ".png");
+    write_section_png(soft_png, take_section(s, section_nodes, softening(s)),
+                      "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
+                      h);
     Json e = Json::object();
     e.set("tag", tag);
     e.set("wall_displacement_m", displacement());
@@ -149,6 +153,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     e.set("step", s.step_count());
     e.set("vtu", file.filename().string());
     e.set("png", png.filename().string());
+    e.set("png_softening", soft_png.filename().string());
     snap_list.push_back(e);
   };
 

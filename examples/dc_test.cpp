@@ -146,6 +146,10 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     const auto phi = s.damage();
     const auto png = out / ("damage_" + tag + ".png");
     write_section_png(png, take_section(s, section_nodes, phi), title, "damage [-]", 0.0, 1.0, h);
+    const auto soft_png = out / ("softening_" + tag + ".png");
+    write_section_png(soft_png, take_section(s, section_nodes, softening(s)),
+                      "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
+                      h);
     Json e = Json::object();
     e.set("tag", tag);
     e.set("axial_strain", strain());
@@ -154,6 +158,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     e.set("step", s.step_count());
     e.set("vtu", file.filename().string());
     e.set("png", png.filename().string());
+    e.set("png_softening", soft_png.filename().string());
     snap_list.push_back(e);
   };
 
@@ -165,10 +170,11 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   double peak_snap_strain = NAN, peak_snap_stress = NAN;
   long long peak_step = 0, last_peak_write = -peak_gap;
   bool peak_pending = false;
-  Section peak_section;  // the PNG is drawn once at the end (gnuplot is slow)
+  Section peak_section, peak_softening;  // the PNGs are drawn once at the end (gnuplot is slow)
   auto write_peak = [&] {
     replace_snapshot(s, out, "dc_peak", "peak");
     peak_section = take_section(s, section_nodes, s.damage());
+    peak_softening = take_section(s, section_nodes, softening(s));
     peak_snap_strain = strain();
     peak_snap_stress = load() / area;
     last_peak_write = s.step_count();
@@ -307,6 +313,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     char t[96];
     std::snprintf(t, sizeof t, "damage at the peak (%.3f %% axial strain)", 100.0 * peak_snap_strain);
     write_section_png(out / "damage_peak.png", peak_section, t, "damage [-]", 0.0, 1.0, h);
+    std::snprintf(t, sizeof t, "mean bond softening d at the peak (%.3f %% axial strain)", 100.0 * peak_snap_strain);
+    write_section_png(out / "softening_peak.png", peak_softening, t, "mean bond damage d [-]", 0.0, 1.0, h);
   }
 
   io::PlotOptions po;

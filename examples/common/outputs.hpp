@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -69,6 +70,25 @@ inline bool write_section_png(const std::filesystem::path& png, const Section& s
   o.point_size = 0.0;
   if (!palette.empty()) o.palette = palette;
   return io::write_field_png(png, sec.x, sec.z, sec.value, o);
+}
+
+/// Mean bond damage of each node's family, sum_j d_ij / n_i [-], for a
+/// bond law whose history is the bond damage d (bilinear softening, MODEL.md
+/// 2.2): it shows the softening process zone before any bond breaks, which
+/// the damage index phi (broken bonds only, the paper's definition) cannot.
+template <class S>
+  requires std::floating_point<typename S::history_type>
+std::vector<double> softening(const S& s) {
+  const auto& off = s.families().offsets;
+  const auto& hist = s.bond_history();
+  std::vector<double> d(s.num_nodes(), 0.0);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    double a = 0.0;
+    for (auto k = off[i]; k < off[i + 1]; ++k) a += double(hist[std::size_t(k)]);
+    const auto n = off[i + 1] - off[i];
+    d[i] = n > 0 ? a / double(n) : 0.0;
+  }
+  return d;
 }
 
 /// Broken directed bonds of the nodes [first, first + count) (cheap: no
