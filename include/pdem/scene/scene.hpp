@@ -35,7 +35,10 @@ public:
   explicit Scene(double h) : m_h(h) { detail::require_positive("Scene.h", h); }
 
   /// Adds a body made of every lattice node whose centre lies inside `shape`.
-  /// The lattice is anchored at `shape.anchor()`: nodes sit at anchor + (k + 1/2) h.
+  /// The lattice is anchored at `shape.anchor()` and cell-centred: along each
+  /// axis nodes sit at anchor + (k + 1/2) h when the bounding box spans an
+  /// even number of spacings about the anchor and at anchor + k h when odd,
+  /// so a box of n h gets n nodes whose cells tile it, none on a face.
   /// @return the body id
   template <Shape S>
   int add_body(const S& shape, const Material& material, std::string name = {}) {
@@ -43,9 +46,11 @@ public:
     const Aabb b = shape.bounds();
     const Vec3d a = shape.anchor();
     int lo[3], hi[3];
+    double off[3];
     for (int k = 0; k < 3; ++k) {
-      lo[k] = int(std::floor((b.lo[k] - a[k]) / m_h - 0.5));
-      hi[k] = int(std::ceil((b.hi[k] - a[k]) / m_h - 0.5));
+      off[k] = std::llround(2.0 * (a[k] - b.lo[k]) / m_h) % 2 == 0 ? 0.5 : 0.0;
+      lo[k] = int(std::floor((b.lo[k] - a[k]) / m_h - off[k]));
+      hi[k] = int(std::ceil((b.hi[k] - a[k]) / m_h - off[k]));
     }
     Body body;
     body.id = int(m_bodies.size());
@@ -56,7 +61,7 @@ public:
     for (int kz = lo[2]; kz <= hi[2]; ++kz)
       for (int ky = lo[1]; ky <= hi[1]; ++ky)
         for (int kx = lo[0]; kx <= hi[0]; ++kx) {
-          const Vec3d p = a + m_h * Vec3d(kx + 0.5, ky + 0.5, kz + 0.5);
+          const Vec3d p = a + m_h * Vec3d(kx + off[0], ky + off[1], kz + off[2]);
           if (!shape.contains(p)) continue;
           m_x.push_back(p.x());
           m_y.push_back(p.y());
