@@ -4,6 +4,15 @@
 # Configure with -DCMAKE_BUILD_TYPE=Release (the default) and, for numbers
 # on this machine only, -DPDEM_NATIVE=ON.
 
+# The bond loop vectorises only when the compiler may drop errno from sqrt
+# (-fno-math-errno; pdem never reads errno) and, for the bilinear law in
+# double, may if-convert float<->double conversions (-fno-trapping-math).
+# Neither changes a result: no reassociation, IEEE arithmetic throughout.
+# docs/performance.md measures what they buy.
+add_library(pdem_bench_math INTERFACE)
+target_compile_options(pdem_bench_math INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-math-errno;-fno-trapping-math>)
+
 file(GLOB pdem_bench_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
 list(SORT pdem_bench_sources)
 
@@ -15,8 +24,13 @@ foreach(pdem_src IN LISTS pdem_bench_sources)
   endif()
   add_executable(${pdem_name} "${pdem_src}")
   target_link_libraries(${pdem_name} PRIVATE
-    pdem::pdem benchmark::benchmark pdem_warnings pdem_native)
+    pdem::pdem benchmark::benchmark pdem_warnings pdem_native pdem_bench_math)
 endforeach()
+
+# pdem's side of bench/compare_lammps (a plain executable, not Google
+# Benchmark): pdem_peer --case pd|dem ... (see bench/pdem_peer.cpp).
+add_executable(pdem_peer pdem_peer.cpp)
+target_link_libraries(pdem_peer PRIVATE pdem::pdem pdem_warnings pdem_native pdem_bench_math)
 
 list(LENGTH pdem_bench_sources pdem_n)
 message(STATUS "pdem: ${pdem_n} benchmark(s) from bench/bench_*.cpp")
