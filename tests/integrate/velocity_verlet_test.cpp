@@ -1,0 +1,157 @@
+// Velocity Verlet (Swope et al. 1982) on NodeState, with the force supplied
+// by the test: exact for constant acceleration, second order, time
+// reversible, symplectic (bounded energy error), and prescribed dofs follow
+// their velocity exactly.
+#include <pdem/pdem.hpp>
+
+#include <doctest/doctest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace {
+
+// A handful of nodes stepped 10^5 times: OpenMP fork-join would dominate,
+// so these run on one thread (the integrator's loops are element-wise).
+struct SingleThread {
+  int saved = omp_get_max_threads();
+  SingleThread() { omp_set_num_threads(1); }
+  ~SingleThread() { omp_set_num_threads(saved); }
+  SingleThread(const SingleThread&) = delete;
+  SingleThread& operator=(const SingleThread&) = delete;
+};
+
+// n independent 3-D harmonic oscillators of stiffness k [N/m] about the origin.
+template <class T>
+struct Oscillators {
+  pdem::NodeState<T> s;
+  double k = 0;
+  Oscillators(std::size_t n, double mass, double stiffness) : k(stiffness) {
+    s.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      s.mass[i] = T(mass);
+      s.inv_mass[i] = T(1 / mass);
+    }
+  }
+  void forces() {
+    for (int c = 0; c < 3; ++c)
+      for (std::size_t i = 0; i < s.size(); ++i) s.f[c][i] = T(-k) * s.u[c][i];
+  }
+  void step(const pdem::VelocityVerlet& vv, T dt) {
+    vv.before_force(s, dt);
+    forces();
+    vv.after_force(s, dt);
+  }
+  double energy() const {
+    double e = 0;
+    for (int c = 0; c < 3; ++c)
+      for (std::size_t i = 0; i < s.size(); ++i)
+        e += 0.5 * double(s.mass[i]) * double(s.v[c][i]) * double(s.v[c][i]) +
+             0.5 * k * double(s.u[c][i]) * double(s.u[c][i]);
+    return e;
+  }
+};
+
+}  // namespace
+
+TEST_CASE_TEMPLATE("Verlet: free fall under gravity is exact (u = v0 t + g t^2 / 2 to round-off)", T, float, double) {
+  const SingleThread one;
+  Oscillators<T> o(3, 2.0, 0.0);
+  const double g[3] = {0.5, -1.0, -9.81};
+  for (int c = 0; c < 3; ++c) o.s.gravity[c] = T(g[c]);
+  o.s.v.set(1, pdem::Vec3d(1, 2, 3));
+  const pdem::VelocityVerlet vv;
+  const double dt = 1e-3;
+  o.forces();
+  const int n = 1000;
+  for (int k = 0; k < n; ++k) o.step(vv, T(dt));
+  const double t = n * dt;
+  for (int c = 0; c < 3; ++c) {
+    const double v0 = c + 1.0;
+    CHECK(double(o.s.u[c][0]) == doctest::Approx(0.5 * g[c] * t * t).epsilon(std::is_same_v<T, float> ? 1e-4 : 1e-11));
+    CHECK(double(o.s.u[c][1]) ==
+          doctest::Approx(v0 * t + 0.5 * g[c] * t * t).epsilon(std::is_same_v<T, float> ? 1e-4 : 1e-11));
+    CHECK(double(o.s.v[c][1]) == doctest::Approx(v0 + g[c] * t).epsilon(std::is_same_v<T, float> ? 1e-4 : 1e-11));
+  }
+}
+
+TEST_CASE("Verlet: harmonic oscillator converges at second order, with the exact discrete frequency") {
+  const SingleThread one;
+  // x(t) = cos(omega t); Verlet's discrete solution is cos(Omega n dt) with
+  // sin(Omega dt / 2) = omega dt / 2 (closed form), and its error against the
+  // exact solution at fixed T falls as dt^2.
+  const double m = 1.5, k = 6.0, w = std::sqrt(k / m), T = 10.0;
+  double prev = 0;
+  for (int n : {200, 400, 800, 1600}) {
+    Oscillators<double> o(1, m, k);
+    o.s.u.x[0] = 1.0;
+    o.forces();
+    const double dt = T / n;
+    const pdem::VelocityVerlet vv;
+    for (int s = 0; s < n; ++s) o.step(vv, dt);
+    const double W = 2 / dt * std::asin(0.5 * w * dt);
+    CHECK(o.s.u.x[0] == doctest::Approx(std::cos(W * T)).epsilon(1e-9));
+    const double err = std::abs(o.s.u.x[0] - std::cos(w * T));
+    if (prev > 0) {
+      MESSAGE("dt = " << dt << ": error " << err << ", ratio " << prev / err);
+      CHECK(prev / err == doctest::Approx(4.0).epsilon(0.05));
+    }
+    prev = err;
+  }
+}
+
+TEST_CASE_TEMPLATE("Verlet: time reversible (negate v, step back to the initial state) and symplectic (bounded "
+                   "energy error over 100,000 steps)",
+                   T, float, double) {
+  const SingleThread one;
+  Oscillators<T> o(4, 1.0, 4.0);  // omega = 2
+  for (std::size_t i = 0; i < 4; ++i) {
+    o.s.u.set(i, pdem::Vec3d(0.1 * double(i) + 0.1, -0.2, 0.05 * double(i)));
+    o.s.v.set(i, pdem::Vec3d(0.0, 0.3 * double(i), -0.1));
+  }
+  const auto u0 = o.s.u;
+  const auto v0 = o.s.v;
+  o.forces();
+  const pdem::VelocityVerlet vv;
+  const T dt = T(0.05);  // omega dt = 0.1
+  const double e0 = o.energy();
+  double emax = 0;
+  for (int s = 0; s < 100000; ++s) {
+    o.step(vv, dt);
+    emax = std::max(emax, std::abs(o.energy() - e0) / e0);
+  }
+  MESSAGE("max relative energy error over 100,000 steps at omega dt = 0.1: " << emax);
+  CHECK(emax < 2e-3);  // (omega dt)^2 / 4 bound of the shadow energy, no drift
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < 4; ++i) o.s.v[c][i] = -o.s.v[c][i];
+  for (int s = 0; s < 100000; ++s) o.step(vv, dt);
+  const double tol = std::is_same_v<T, float> ? 2e-3 : 1e-9;
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < 4; ++i) {
+      CHECK(double(o.s.u[c][i]) == doctest::Approx(double(u0[c][i])).epsilon(tol).scale(0.1));
+      CHECK(double(-o.s.v[c][i]) == doctest::Approx(double(v0[c][i])).epsilon(tol).scale(0.1));
+    }
+}
+
+TEST_CASE("Verlet: prescribed dofs move at their velocity regardless of force and gravity; free dofs are unaffected") {
+  const SingleThread one;
+  Oscillators<double> o(2, 1.0, 100.0);
+  o.s.gravity[2] = -9.81;
+  o.s.fix[0] = pdem::dof_x | pdem::dof_z;
+  o.s.v_fix.set(0, pdem::Vec3d(0.2, 99.0, -0.1));  // y is free: its v_fix is ignored
+  o.s.u.set(0, pdem::Vec3d(0.01, 0.01, 0.01));
+  o.s.u.set(1, pdem::Vec3d(0.01, 0.01, 0.01));
+  o.forces();
+  const pdem::VelocityVerlet vv;
+  const double dt = 1e-3;
+  o.s.v.set(0, pdem::Vec3d(0.2, 0.0, -0.1));
+  for (int s = 0; s < 500; ++s) o.step(vv, dt);
+  CHECK(o.s.u.x[0] == doctest::Approx(0.01 + 0.2 * 0.5).epsilon(1e-12));
+  CHECK(o.s.u.z[0] == doctest::Approx(0.01 - 0.1 * 0.5).epsilon(1e-12));
+  CHECK(o.s.v.x[0] == 0.2);
+  CHECK(o.s.v.z[0] == -0.1);
+  // The free y dof of node 0 oscillates like node 1's y.
+  CHECK(o.s.u.y[0] == doctest::Approx(o.s.u.y[1]).epsilon(1e-12));
+  CHECK(std::abs(o.s.u.y[0]) <= 0.0101);
+}
