@@ -179,8 +179,9 @@ def check_pvd(path):
 # ------------------------------------------------------------ dc_test ---
 d = os.path.join(out, "dc")
 for f in ["stress_strain.csv", "stress_strain.png", "summary.json", "dc.csv", "dc.pvd", "dc_initial.vtu",
-          "dc_onset.vtu", "dc_final.vtu", "dc_peak.pvd", "dc_peak_peak.vtu", "damage_initial.png",
-          "damage_onset.png", "damage_peak.png", "damage_final.png"]:
+          "dc_onset.vtu", "dc_drop.vtu", "dc_final.vtu", "dc_peak.pvd", "dc_peak_peak.vtu", "damage_initial.png",
+          "damage_onset.png", "damage_peak.png", "damage_drop.png", "damage_final.png", "softening_peak.png",
+          "softening_drop.png"]:
     check(os.path.exists(os.path.join(d, f)), f"dc: {f} written")
 for f in sorted(os.listdir(d)):
     if f.endswith(".png"):
@@ -197,7 +198,7 @@ for key in ["E_Pa", "sigma_u_Pa", "Gf_J_per_m2", "rho_kg_per_m3", "nu", "restitu
 nodes = s["nodes"]
 check_pvd(os.path.join(d, "dc.pvd"))
 check_pvd(os.path.join(d, "dc_peak.pvd"))
-for f in ["dc_initial.vtu", "dc_onset.vtu", "dc_peak_peak.vtu", "dc_final.vtu"]:
+for f in ["dc_initial.vtu", "dc_onset.vtu", "dc_peak_peak.vtu", "dc_drop.vtu", "dc_final.vtu"]:
     check_vtu(os.path.join(d, f), nodes)
 
 c = read_csv(os.path.join(d, "stress_strain.csv"))

@@ -13,8 +13,9 @@
 ///
 /// Outputs in --out: stress_strain.csv/.png, dc.csv (energies, time series),
 /// dc.pvd + dc_*.vtu (initial, onset of new damage, the paper's strains
-/// 2.64/2.80/2.92/2.96 %, final), dc_peak.pvd + dc_peak_peak.vtu (state at the
-/// peak tensile stress), damage_<tag>.png (mid-plane y = 0), summary.json.
+/// 2.64/2.80/2.92/2.96 %, the drop below half the peak, final), dc_peak.pvd +
+/// dc_peak_peak.vtu (state at the peak tensile stress), damage_<tag>.png and
+/// softening_<tag>.png (mid-plane y = 0), summary.json.
 
 #include "common/driver.hpp"
 #include "common/local_damping.hpp"
@@ -184,6 +185,10 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   // Onset: the first record with more broken bonds than the pre-crack cut.
   Json onset = nullptr;
   bool onset_seen = false;
+  // Drop: the first record, after new bonds broke, with the stress below
+  // half the peak: the crack pattern of the paper's Figure 5 (c, d), which
+  // the paper shows during its drop (2.92, 2.96 %).
+  bool drop_seen = false;
 
   auto write_summary = [&](const std::string& status, double wall_s) {
     summary.set("scene", "dc_test");
@@ -291,6 +296,11 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
       else peak_pending = true;
     } else if (peak_pending) {
       write_peak();
+    }
+    if (onset_seen && !drop_seen && sig < 0.5 * peak) {
+      drop_seen = true;
+      snapshot("drop", "damage after the drop (stress below half the peak)");
+      write_summary("running", wall_time());
     }
     if (!onset_seen && broken > precrack_broken) {
       onset_seen = true;
