@@ -11,11 +11,13 @@
 /// down at --rate (0.05 m/s) to z = 100 mm; both walls are frictionless, as
 /// in the paper; gravity acts along -z.
 ///
-/// "An object cracks" is defined here as: its broken-bond fraction (broken
-/// directed bonds / all directed bonds of that disc) first exceeds
-/// --crack-threshold (0.1 %). A splitting crack across one disc breaks a
-/// few percent of its bonds, so 0.1 % marks the start of a crack, not a few
-/// isolated broken bonds under a contact.
+/// "An object cracks" is defined here as: the broken-bond fraction of its
+/// core (the directed bonds of its nodes within D/4 of its centre height,
+/// i.e. the middle half of the disc, away from the contacts at its top and
+/// bottom) first exceeds --crack-threshold (0.1 %). Bonds break early under
+/// the contacts (local crushing, 0.6-2 % of a disc's bonds at resolutions
+/// 20-12) in all three discs almost at once; that is reported separately
+/// as "first damage". A crack reaching the core is a splitting crack.
 ///
 /// Outputs in --out: wall_force.csv/.png (force and per-object damage
 /// against wall displacement), stack.csv (energies, time series), stack.pvd
@@ -99,17 +101,28 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
 
   const auto& bodies = s.bodies();
   const std::size_t nb = bodies.size();
-  std::vector<long long> body_bonds(nb), body_broken(nb, 0);
-  for (std::size_t b = 0; b < nb; ++b) body_bonds[b] = bond_count(s, std::size_t(bodies[b].first), std::size_t(bodies[b].count));
+  std::vector<long long> body_bonds(nb), body_broken(nb, 0), core_bonds(nb), core_broken(nb, 0);
+  std::vector<std::vector<index_t>> core(nb);  // nodes within D/4 of the disc's centre height
+  for (std::size_t b = 0; b < nb; ++b) {
+    body_bonds[b] = bond_count(s, std::size_t(bodies[b].first), std::size_t(bodies[b].count));
+    for (index_t i = bodies[b].first; i < bodies[b].first + bodies[b].count; ++i)
+      if (std::abs(double(s.state().X.z[std::size_t(i)]) - st.centres[b].z()) <= 0.25 * D) core[b].push_back(i);
+    core_bonds[b] = bond_count_of(s, core[b]);
+  }
 
   auto top_force = [&] { return -s.wall_force(top).dot(Vec3d(0.0, 0.0, -1.0)); };
   auto bottom_force = [&] { return -s.wall_force(bottom).dot(Vec3d(0.0, 0.0, 1.0)); };
   auto displacement = [&] { return s.wall_displacement(top); };
   auto count_broken = [&] {
-    for (std::size_t b = 0; b < nb; ++b)
+    for (std::size_t b = 0; b < nb; ++b) {
       body_broken[b] = broken_bonds(s, std::size_t(bodies[b].first), std::size_t(bodies[b].count));
+      core_broken[b] = broken_bonds_of(s, core[b]);
+    }
   };
   auto fraction = [&](std::size_t b) { return double(body_broken[b]) / double(std::max<long long>(1, body_bonds[b])); };
+  auto core_fraction = [&](std::size_t b) {
+    return double(core_broken[b]) / double(std::max<long long>(1, core_bonds[b]));
+  };
 
   std::printf("crushable_stack: 3 discs D = %g mm, t = %g mm, resolution %d (h = %.4g mm), %s, %d thread(s)\n", 1e3 * D,
               1e3 * g.thickness, g.resolution, 1e3 * h, o.run.precision.c_str(), threads);
@@ -126,11 +139,13 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   rec.add_column("contacts", [&] { return double(s.num_contacts()); });
   std::vector<std::string> cols = {"wall_displacement_m", "top_wall_force_N", "bottom_wall_force_N"};
   for (const auto& b : bodies) cols.push_back("broken_fraction_" + b.name);
+  for (const auto& b : bodies) cols.push_back("core_broken_fraction_" + b.name);
   cols.insert(cols.end(), {"kinetic_energy_J", "time_s", "contacts"});
   io::CsvSeries curve(out / "wall_force.csv", cols);
   auto curve_row = [&] {
     std::vector<double> r = {displacement(), top_force(), bottom_force()};
     for (std::size_t b = 0; b < nb; ++b) r.push_back(fraction(b));
+    for (std::size_t b = 0; b < nb; ++b) r.push_back(core_fraction(b));
     r.insert(r.end(), {kinetic_energy(s), s.time(), double(s.num_contacts())});
     curve.row(std::span<const double>(r));
   };
@@ -158,8 +173,8 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   };
 
   // Crack bookkeeping.
-  std::vector<double> crack_disp(nb, NAN), first_break_disp(nb, NAN);
-  int first_cracked = -1;
+  std::vector<double> crack_disp(nb, NAN), first_break_disp(nb, NAN), damage_disp(nb, NAN);
+  int first_cracked = -1, first_damaged = -1;
   // Rolling snapshot before the first crack: written every roll_every steps
   // while no disc has cracked; the last one is the state "just before".
   Section before_xx, before_yy, before_phi;
@@ -187,10 +202,16 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     j.set("pdem_version", version_string);
     j.set("command", command_line(argc, argv));
     Json crack = Json::object();
-    crack.set("definition", "an object cracks when its broken-bond fraction first exceeds crack_threshold");
+    crack.set("definition", "an object cracks when the broken-bond fraction of its core (nodes within D/4 of its "
+                            "centre height, away from the contacts) first exceeds crack_threshold");
     crack.set("crack_threshold", o.crack_threshold);
     crack.set("first_object", first_cracked >= 0 ? Json(bodies[std::size_t(first_cracked)].name) : Json());
     crack.set("first_crack_wall_displacement_m", first_cracked >= 0 ? crack_disp[std::size_t(first_cracked)] : NAN);
+    crack.set("first_damage_definition", "the broken-bond fraction of the whole object first exceeds crack_threshold "
+                                         "(includes local crushing under the contacts)");
+    crack.set("first_damaged_object", first_damaged >= 0 ? Json(bodies[std::size_t(first_damaged)].name) : Json());
+    crack.set("first_damage_wall_displacement_m",
+              first_damaged >= 0 ? damage_disp[std::size_t(first_damaged)] : NAN);
     Json per = Json::object();
     Json order = Json::Array{};
     std::vector<std::size_t> idx;
@@ -198,7 +219,10 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
       Json e = Json::object();
       e.set("crack_wall_displacement_m", crack_disp[b]);
       e.set("first_broken_bond_wall_displacement_m", first_break_disp[b]);
+      e.set("damage_wall_displacement_m", damage_disp[b]);
       e.set("broken_fraction", fraction(b));
+      e.set("core_broken_fraction", core_fraction(b));
+      e.set("core_bonds", core_bonds[b]);
       e.set("bonds", body_bonds[b]);
       e.set("nodes", bodies[b].count);
       per.set(bodies[b].name, e);
@@ -292,20 +316,28 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     bool newly = false;
     for (std::size_t b = 0; b < nb; ++b) {
       if (body_broken[b] > 0 && !std::isfinite(first_break_disp[b])) first_break_disp[b] = u;
-      if (fraction(b) > o.crack_threshold && !std::isfinite(crack_disp[b])) {
+      if (fraction(b) > o.crack_threshold && !std::isfinite(damage_disp[b])) {
+        damage_disp[b] = u;
+        newly = true;
+        if (first_damaged < 0) first_damaged = int(b);
+      }
+      if (core_fraction(b) > o.crack_threshold && !std::isfinite(crack_disp[b])) {
         crack_disp[b] = u;
         newly = true;
         if (first_cracked < 0) first_cracked = int(b);
-        std::printf("crushable_stack: the %s disc cracks at %.2f mm wall displacement (broken-bond fraction %.3f %%)\n",
-                    bodies[b].name.c_str(), 1e3 * u, 100.0 * fraction(b));
+        std::printf("crushable_stack: the %s disc cracks at %.2f mm wall displacement (core broken-bond fraction "
+                    "%.3f %%, whole disc %.3f %%)\n",
+                    bodies[b].name.c_str(), 1e3 * u, 100.0 * core_fraction(b), 100.0 * fraction(b));
       }
     }
     if (newly) write_summary("running");
     if (first_cracked < 0 && k % roll_every == 0) roll();
 
     char extra[200];
-    std::snprintf(extra, sizeof extra, "disp %5.2f mm  force %8.2f N  broken %.3f/%.3f/%.3f %%  contacts %zu", 1e3 * u, F,
-                  100.0 * fraction(0), 100.0 * fraction(1), 100.0 * fraction(2), s.num_contacts());
+    std::snprintf(extra, sizeof extra,
+                  "disp %5.2f mm  force %8.2f N  broken %.2f/%.2f/%.2f %% (core %.2f/%.2f/%.2f %%)  contacts %zu", 1e3 * u,
+                  F, 100.0 * fraction(0), 100.0 * fraction(1), 100.0 * fraction(2), 100.0 * core_fraction(0),
+                  100.0 * core_fraction(1), 100.0 * core_fraction(2), s.num_contacts());
     progress.update(double(k) / double(n_steps), extra);
   }
   snapshot("final", "damage at the end of the run");
@@ -336,13 +368,15 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
                                          {"wall_displacement_m", "bottom_wall_force_N", "bottom wall", "lines", {}}},
                out / "wall_force.png", po);
   io::PlotOptions pd;
-  pd.title = "Broken-bond fraction of each disc";
+  pd.title = "Broken-bond fraction of each disc (whole disc, and its core: the middle half, dashed)";
   pd.x_label = "top wall displacement [mm]";
   pd.x_scale = 1e3;
   pd.y_label = "broken bonds [%]";
   pd.y_scale = 100.0;
   std::vector<io::CsvCurve> dc;
   for (const auto& b : bodies) dc.push_back({"wall_displacement_m", "broken_fraction_" + b.name, b.name, "lines", {}});
+  for (const auto& b : bodies)
+    dc.push_back({"wall_displacement_m", "core_broken_fraction_" + b.name, b.name + " (core)", "lines dt 2", {}});
   io::plot_png(out / "wall_force.csv", dc, out / "damage_per_object.png", pd);
 
   write_summary("completed");

@@ -105,6 +105,30 @@ long long broken_bonds(const S& s, std::size_t first, std::size_t count) {
   return n;
 }
 
+/// Broken directed bonds of the listed nodes.
+template <class S>
+long long broken_bonds_of(const S& s, const std::vector<index_t>& nodes) {
+  using Law = typename S::law_type;
+  const auto& off = s.families().offsets;
+  const auto& hist = s.bond_history();
+  long long n = 0;
+#pragma omp parallel for reduction(+ : n) schedule(static)
+  for (std::size_t q = 0; q < nodes.size(); ++q) {
+    const auto i = std::size_t(nodes[q]);
+    for (auto k = off[i]; k < off[i + 1]; ++k) n += Law::is_broken(hist[std::size_t(k)]) ? 1 : 0;
+  }
+  return n;
+}
+
+/// Directed bonds of the listed nodes.
+template <class S>
+long long bond_count_of(const S& s, const std::vector<index_t>& nodes) {
+  const auto& off = s.families().offsets;
+  long long n = 0;
+  for (index_t i : nodes) n += (long long)(off[std::size_t(i) + 1] - off[std::size_t(i)]);
+  return n;
+}
+
 /// Directed bonds of the nodes [first, first + count).
 template <class S>
 long long bond_count(const S& s, std::size_t first, std::size_t count) {
