@@ -266,7 +266,8 @@ for f in ["stack_initial.vtu", "stack_disp_10mm.vtu", "before_crack_state.vtu"]:
 check("stress" in arrays and len(arrays["stress"]) == 9 * s["nodes"], "stack: before_crack_state.vtu has the stress tensor")
 c = read_csv(os.path.join(d, "wall_force.csv"))
 for name in ["lower", "middle", "upper"]:
-    check(f"broken_fraction_{name}" in c, f"stack: wall_force.csv has broken_fraction_{name}")
+    check(f"broken_fraction_{name}" in c and f"core_broken_fraction_{name}" in c,
+          f"stack: wall_force.csv has broken_fraction_{name} and core_broken_fraction_{name}")
 check(max(c["top_wall_force_N"]) > 0, "stack: the top wall is loaded")
 cr = s["crack"]
 check(cr.get("first_object") in ("lower", "middle", "upper"),

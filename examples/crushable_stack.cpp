@@ -374,9 +374,12 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   pd.y_label = "broken bonds [%]";
   pd.y_scale = 100.0;
   std::vector<io::CsvCurve> dc;
-  for (const auto& b : bodies) dc.push_back({"wall_displacement_m", "broken_fraction_" + b.name, b.name, "lines", {}});
-  for (const auto& b : bodies)
-    dc.push_back({"wall_displacement_m", "core_broken_fraction_" + b.name, b.name + " (core)", "lines dt 2", {}});
+  for (std::size_t b = 0; b < nb; ++b)  // one colour per disc: solid whole disc, dashed core
+    dc.push_back({"wall_displacement_m", "broken_fraction_" + bodies[b].name, bodies[b].name,
+                  "lines lc " + std::to_string(b + 1), {}});
+  for (std::size_t b = 0; b < nb; ++b)
+    dc.push_back({"wall_displacement_m", "core_broken_fraction_" + bodies[b].name, bodies[b].name + " (core)",
+                  "lines dt 2 lc " + std::to_string(b + 1), {}});
   io::plot_png(out / "wall_force.csv", dc, out / "damage_per_object.png", pd);
 
   write_summary("completed");
