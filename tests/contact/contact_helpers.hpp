@@ -14,12 +14,14 @@ using DemSolver = Solver<Law, HertzMindlin<double>>;
 
 /// A body made of the single lattice node at `p` (a free DEM sphere of
 /// diameter h: it has no bonds). The lattice of a shape is anchored at the
-/// centre of its box, with nodes at anchor + (k + 1/2) h, so a box
-/// [p - h, p] puts a node exactly on p; the predicate keeps only that one.
+/// centre of its box and cell-centred (a box spanning an odd number of
+/// spacings has a node at its centre), so the box [p - h/2, p + h/2] puts a
+/// node exactly on p; the predicate keeps only that one.
 inline int add_free_node(Scene& s, const Vec3d& p, const Material& m, std::string name = {}) {
   const double h = s.h();
   auto near_p = [p, h](const Vec3d& x) { return (x - p).norm() < 0.25 * h; };
-  return s.add_body(PredicateShape(near_p, Aabb{p - Vec3d::Constant(h), p}), m, std::move(name));
+  return s.add_body(PredicateShape(near_p, Aabb{p - Vec3d::Constant(0.5 * h), p + Vec3d::Constant(0.5 * h)}), m,
+                    std::move(name));
 }
 
 /// A PMB law that never breaks in these tests (huge fracture energy).

@@ -28,8 +28,9 @@ struct OneThread {
 
 /// A body made of the lattice points p + h (a, b, c) for the given integer
 /// offsets (so a handful of nodes can share one body and be bonded). The
-/// lattice of a shape is anchored at the centre of its box, with nodes at
-/// anchor + (k + 1/2) h: a box [p - K h, p + (K + 1) h] puts them on p + k h.
+/// lattice of a shape is anchored at the centre of its box and cell-centred
+/// (an odd number of spacings puts a node on the centre): the box
+/// [p - (K + 1/2) h, p + (K + 1/2) h] puts the nodes on p + k h.
 inline int add_lattice_points(Scene& s, const Vec3d& p, std::vector<std::array<int, 3>> offsets, const Material& m,
                               std::string name = {}) {
   const double h = s.h();
@@ -41,7 +42,7 @@ inline int add_lattice_points(Scene& s, const Vec3d& p, std::vector<std::array<i
       if ((x - p - h * Vec3d(o[0], o[1], o[2])).norm() < 0.25 * h) return true;
     return false;
   };
-  return s.add_body(PredicateShape(near, Aabb{p - Vec3d::Constant(K * h), p + Vec3d::Constant((K + 1) * h)}), m,
+  return s.add_body(PredicateShape(near, Aabb{p - Vec3d::Constant((K + 0.5) * h), p + Vec3d::Constant((K + 0.5) * h)}), m,
                     std::move(name));
 }
 
