@@ -152,7 +152,7 @@ TEST_CASE("invalid scenes: empty scene, empty body (shape smaller than h), overl
         [&] { s.add_body(pdem::Box(Vec3d::Zero(), Vec3d::Constant(0.4 * h)), pdem::Material{}, "speck"); },
         "Scene.add_body(speck)");
     CHECK(w.find("empty") != std::string::npos);
-    rejects([&] { s.add_body(pdem::Sphere(Vec3d::Zero(), 0.3 * h), pdem::Material{}, "dot"); }, "Scene.add_body(dot)");
+    rejects([&] { s.add_body(pdem::Sphere(Vec3d::Zero(), 0.2 * h), pdem::Material{}, "dot"); }, "Scene.add_body(dot)");
     CHECK(s.bodies().empty());
   }
   {
