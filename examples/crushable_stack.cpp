@@ -42,6 +42,7 @@
 #include <cstdio>
 #include <ctime>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -264,7 +265,11 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     geo.set("disc_centres_z_m", Json(cz));
     geo.set("bottom_wall_z_m", st.lower_wall_z());
     geo.set("top_wall_z_start_m", st.upper_wall_z());
-    geo.set("mid_plane_y_m", section_nodes.empty() ? 0.0 : double(s.state().X.y[section_nodes.front()]));
+    // as_const: the mutable state() marks the forces stale, and the next step
+    // would re-evaluate them (with the end-of-step velocities): writing the
+    // summary must not change the run.
+    geo.set("mid_plane_y_m",
+            section_nodes.empty() ? 0.0 : double(std::as_const(s).state().X.y[section_nodes.front()]));
     j.set("geometry", geo);
     Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
     p.set("travel_m", o.travel);

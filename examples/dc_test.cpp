@@ -35,6 +35,7 @@
 #include <ctime>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -235,7 +236,11 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
                                                        crack.tip(dc.centre, 0).z()},
                                            Json::Array{crack.tip(dc.centre, 1).x(), crack.tip(dc.centre, 1).y(),
                                                        crack.tip(dc.centre, 1).z()}});
-    geo.set("mid_plane_y_m", section_nodes.empty() ? 0.0 : double(s.state().X.y[section_nodes.front()]));
+    // as_const: the mutable state() marks the forces stale, and the next step
+    // would re-evaluate them (with the end-of-step velocities): writing the
+    // summary must not change the run.
+    geo.set("mid_plane_y_m",
+            section_nodes.empty() ? 0.0 : double(std::as_const(s).state().X.y[section_nodes.front()]));
     summary.set("geometry", geo);
     Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
     p.set("strain_max", o.strain_max);
