@@ -29,6 +29,7 @@
 #include "common/driver.hpp"
 #include "common/outputs.hpp"
 #include "common/progress.hpp"
+#include "common/restart.hpp"
 #include "common/scenes.hpp"
 
 #include <pdem/io/csv.hpp>
@@ -58,10 +59,18 @@ struct StackOptions {
   RunOptions run;
   double travel = 0.050;            ///< top wall travel [m] (paper: 150 -> 100 mm)
   double crack_threshold = 0.001;   ///< broken-bond fraction that defines "cracked" [-]
+  RestartOptions restart;           ///< checkpoints, --resume (common/restart.hpp)
 };
 
 /// The paper's snapshot displacements (Figure 7) [m].
 constexpr double snapshot_displacements[] = {0.010, 0.020, 0.030, 0.040, 0.050};
+
+/// Every option's effective value: stored in checkpoints, restored by --resume.
+OptionValues stack_option_values(const StackOptions& o) {
+  OptionValues v = common_option_values(o.run);
+  v.insert(v.end(), {{"travel", format_number(o.travel)}, {"crack-threshold", format_number(o.crack_threshold)}});
+  return v;
+}
 
 template <class T>
 int run_stack(const StackOptions& o, int argc, const char* const* argv) {
@@ -133,7 +142,13 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
               s.stable_dt(), n_steps, 1e3 * o.travel, o.run.rate, out.string().c_str());
   std::fflush(stdout);
 
-  io::Recorder<S> rec(s, out, "stack");
+  // Checkpoints (the solver state, the counters below, the size of
+  // wall_force.csv) and --resume, which appends to the outputs.
+  Checkpointer ck("crushable_stack", o.restart, out, stack_option_values(o), argv[0]);
+  ck.track_file(out / "wall_force.csv");
+  const Record resumed = ck.resuming() ? ck.resume(s) : Record();
+
+  io::Recorder<S> rec(s, out, "stack", ck.resuming());
   rec.add_column("wall_displacement_m", displacement);
   rec.add_column("top_wall_force_N", top_force);
   rec.add_column("bottom_wall_force_N", bottom_force);
@@ -142,7 +157,8 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   for (const auto& b : bodies) cols.push_back("broken_fraction_" + b.name);
   for (const auto& b : bodies) cols.push_back("core_broken_fraction_" + b.name);
   cols.insert(cols.end(), {"kinetic_energy_J", "time_s", "contacts"});
-  io::CsvSeries curve(out / "wall_force.csv", cols);
+  io::CsvSeries curve(out / "wall_force.csv", cols,
+                      ck.resuming() ? io::CsvSeries::Mode::append : io::CsvSeries::Mode::truncate);
   auto curve_row = [&] {
     std::vector<double> r = {displacement(), top_force(), bottom_force()};
     for (std::size_t b = 0; b < nb; ++b) r.push_back(fraction(b));
@@ -287,15 +303,56 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
 
   write_summary("running");
   count_broken();
-  rec.record();
-  curve_row();
-  snapshot("initial", "damage at the start");
-  roll();
+  if (!ck.resuming()) {
+    rec.record();
+    curve_row();
+    snapshot("initial", "damage at the start");
+    roll();
+  }
 
   std::size_t next_target = 0;
+  // What the outputs still to come depend on, saved with each checkpoint:
+  // every variable the loop below carries from one step to the next must
+  // be saved here and restored below, or a resumed run differs.
+  auto save_counters = [&](Record& r) {
+    r.put_int("next_target", (long long)next_target);
+    r.put_jsons("snapshots", snap_list);
+    r.put_numbers("crack_disp", crack_disp);
+    r.put_numbers("first_break_disp", first_break_disp);
+    r.put_int("first_cracked", first_cracked);
+    r.put_numbers("damage_disp", damage_disp);
+    r.put_int("first_damaged", first_damaged);
+    r.put_section("before_xx", before_xx);
+    r.put_section("before_yy", before_yy);
+    r.put_section("before_phi", before_phi);
+    r.put_numbers("before", {before_disp, before_time, peak_force, peak_force_disp});
+    r.put_int("before_step", before_step);
+  };
+  if (ck.resuming()) {
+    next_target = std::size_t(resumed.integer("next_target"));
+    snap_list = resumed.jsons("snapshots");
+    crack_disp = resumed.numbers("crack_disp");
+    first_break_disp = resumed.numbers("first_break_disp");
+    const auto b = resumed.numbers("before");
+    damage_disp = resumed.numbers("damage_disp");
+    first_damaged = int(resumed.integer("first_damaged"));
+    if (crack_disp.size() != nb || first_break_disp.size() != nb || damage_disp.size() != nb || b.size() != 4)
+      throw std::runtime_error("the checkpoint's crack record is malformed");
+    first_cracked = int(resumed.integer("first_cracked"));
+    before_xx = resumed.section("before_xx");
+    before_yy = resumed.section("before_yy");
+    before_phi = resumed.section("before_phi");
+    before_disp = b[0], before_time = b[1], peak_force = b[2], peak_force_disp = b[3];
+    before_step = resumed.integer("before_step");
+    write_summary("running");
+  }
   Progress progress(5.0, 60.0);
   progress.restart();
-  for (long long k = 1; k <= n_steps; ++k) {
+  for (long long k = s.step_count() + 1; k <= n_steps; ++k) {
+    if (ck.before_step(s, save_counters)) {  // SIGINT/SIGTERM, --stop-after-steps
+      write_summary("stopped");
+      return ck.stopped(s);
+    }
     s.step();
     const double u = displacement();
     if (next_target < std::size(snapshot_displacements) && snapshot_displacements[next_target] <= o.travel + 1e-12 &&
@@ -416,7 +473,12 @@ int main(int argc, char** argv) {
              [](double v) { return v > 0.0 && v <= 0.1; }, "must lie in (0, 0.1]");
   cli.number("crack-threshold", o.crack_threshold, "broken-bond fraction of a disc that counts as a crack [-]",
              [](double v) { return v > 0.0 && v < 1.0; }, "must lie in (0, 1)");
+  add_restart_options(cli, o.restart);
   return driver_main(
       cli, argc, argv, [&] { check_common(o.run); },
-      [&] { return o.run.precision == "float" ? run_stack<float>(o, argc, argv) : run_stack<double>(o, argc, argv); });
+      [&] {
+        resume_options(cli, "crushable_stack", o.restart, o.run.out, argc, argv,
+                       [&] { return stack_option_values(o); });
+        return o.run.precision == "float" ? run_stack<float>(o, argc, argv) : run_stack<double>(o, argc, argv);
+      });
 }

@@ -21,6 +21,7 @@
 #include "common/local_damping.hpp"
 #include "common/outputs.hpp"
 #include "common/progress.hpp"
+#include "common/restart.hpp"
 #include "common/scenes.hpp"
 
 #include <pdem/io/csv.hpp>
@@ -56,6 +57,7 @@ struct DcOptions {
   bool surface_correction = false;  ///< volume-method surface correction (MODEL.md 4a)
   std::string integrator = "verlet";  ///< verlet, or adr (adaptive dynamic relaxation, MODEL.md 4)
   double damping = 0.0;             ///< Cundall local damping coefficient of the Verlet kicks [-]
+  RestartOptions restart;           ///< checkpoints, --resume (common/restart.hpp)
 };
 
 /// The paper's snapshot strains (Figure 5) [-].
@@ -65,6 +67,17 @@ std::string strain_tag(double strain) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "strain_%.2f", 100.0 * strain);
   return buf;
+}
+
+/// Every option's effective value: stored in checkpoints, restored by --resume.
+OptionValues dc_option_values(const DcOptions& o) {
+  OptionValues v = common_option_values(o.run);
+  v.insert(v.end(), {{"strain-max", format_number(o.strain_max)},
+                     {"partial-volume", o.partial_volume ? "on" : "off"},
+                     {"surface-correction", o.surface_correction ? "on" : "off"},
+                     {"integrator", o.integrator},
+                     {"damping", format_number(o.damping)}});
+  return v;
 }
 
 template <class T, class Integ>
@@ -128,7 +141,16 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
               dt, s.stable_dt(), n_steps, 100.0 * o.strain_max, o.run.rate, out.string().c_str());
   std::fflush(stdout);
 
-  io::Recorder<S> rec(s, out, "dc");
+  // Checkpoints (the solver state, the counters below, the size of
+  // stress_strain.csv) and --resume, which appends to the outputs.
+  Checkpointer ck("dc_test", o.restart, out, dc_option_values(o), argv[0]);
+  ck.track_file(out / "stress_strain.csv");
+  const Record resumed = ck.resuming() ? ck.resume(s) : Record();
+  if (ck.resuming() && o.integrator == "adr")
+    std::printf("dc_test: note: checkpoints do not hold the ADR integrator's state: the resumed relaxation restarts "
+                "and differs from an uninterrupted run\n");
+
+  io::Recorder<S> rec(s, out, "dc", ck.resuming());
   rec.add_column("axial_strain", strain);
   rec.add_column("tensile_stress_Pa", [&] { return load() / area; });
   rec.add_column("upper_wall_force_N", load);
@@ -136,7 +158,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   rec.add_column("contacts", [&] { return double(s.num_contacts()); });
   io::CsvSeries curve(out / "stress_strain.csv", {"axial_strain", "tensile_stress_Pa", "wall_force_N",
                                                    "broken_fraction", "kinetic_energy_J", "time_s",
-                                                   "lower_wall_force_N"});
+                                                   "lower_wall_force_N"},
+                       ck.resuming() ? io::CsvSeries::Mode::append : io::CsvSeries::Mode::truncate);
 
   const auto section_nodes = mid_plane_nodes(s, 0.0);
   Json summary = Json::object();
@@ -264,15 +287,54 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   auto wall_time = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
 
   write_summary("running", wall_time());
-  rec.record();
-  curve.row(0.0, load() / area, load(), double(precrack_broken) / double(s.num_bonds()), kinetic_energy(s), 0.0,
-            load_lower());
-  snapshot("initial", "damage at the start (the pre-crack)");
+  if (!ck.resuming()) {
+    rec.record();
+    curve.row(0.0, load() / area, load(), double(precrack_broken) / double(s.num_bonds()), kinetic_energy(s), 0.0,
+              load_lower());
+    snapshot("initial", "damage at the start (the pre-crack)");
+  }
 
   std::size_t next_target = 0;
+  // What the outputs still to come depend on, saved with each checkpoint:
+  // every variable the loop below carries from one step to the next must
+  // be saved here and restored below, or a resumed run differs.
+  auto save_counters = [&](Record& r) {
+    r.put_int("next_target", (long long)next_target);
+    r.put_jsons("snapshots", snap_list);
+    r.put_numbers("peak", {peak, peak_strain, peak_time, peak_force, last_sigma, peak_snap_strain, peak_snap_stress});
+    r.put_int("peak_step", peak_step);
+    r.put_int("last_peak_write", last_peak_write);
+    r.put_bool("peak_pending", peak_pending);
+    r.put_section("peak_section", peak_section);
+    r.put_section("peak_softening", peak_softening);
+    r.put_json("onset", onset);
+    r.put_bool("onset_seen", onset_seen);
+    r.put_bool("drop_seen", drop_seen);
+  };
+  if (ck.resuming()) {
+    next_target = std::size_t(resumed.integer("next_target"));
+    snap_list = resumed.jsons("snapshots");
+    const auto pk = resumed.numbers("peak");
+    if (pk.size() != 7) throw std::runtime_error("the checkpoint's peak record is malformed");
+    peak = pk[0], peak_strain = pk[1], peak_time = pk[2], peak_force = pk[3], last_sigma = pk[4];
+    peak_snap_strain = pk[5], peak_snap_stress = pk[6];
+    peak_step = resumed.integer("peak_step");
+    last_peak_write = resumed.integer("last_peak_write");
+    peak_pending = resumed.boolean("peak_pending");
+    peak_section = resumed.section("peak_section");
+    peak_softening = resumed.section("peak_softening");
+    onset = resumed.json("onset");
+    onset_seen = resumed.boolean("onset_seen");
+    drop_seen = resumed.boolean("drop_seen");
+    write_summary("running", wall_time());
+  }
   Progress progress(5.0, 60.0);
   progress.restart();
-  for (long long k = 1; k <= n_steps; ++k) {
+  for (long long k = s.step_count() + 1; k <= n_steps; ++k) {
+    if (ck.before_step(s, save_counters)) {  // SIGINT/SIGTERM, --stop-after-steps
+      write_summary("stopped", wall_time());
+      return ck.stopped(s);
+    }
     s.step();
     const double eps = strain();
     if (next_target < std::size(snapshot_strains) && snapshot_strains[next_target] <= o.strain_max &&
@@ -390,6 +452,7 @@ int main(int argc, char** argv) {
              {"verlet", "adr"});
   cli.number("damping", o.damping, "Cundall local damping coefficient of the Verlet kicks, in [0, 1) [-]",
              [](double v) { return v >= 0.0 && v < 1.0; }, "must lie in [0, 1)");
+  add_restart_options(cli, o.restart);
   return driver_main(
       cli, argc, argv,
       [&] {
@@ -398,6 +461,7 @@ int main(int argc, char** argv) {
           throw UsageError("--damping applies to --integrator verlet (ADR sets its own damping)");
       },
       [&] {
+        resume_options(cli, "dc_test", o.restart, o.run.out, argc, argv, [&] { return dc_option_values(o); });
         auto run = [&]<class T>() {
           if (o.integrator == "adr") return run_dc<T>(o, AdaptiveDynamicRelaxation{}, argc, argv);
           if (o.damping > 0.0) return run_dc<T>(o, LocalDampingVerlet(o.damping), argc, argv);
