@@ -121,7 +121,9 @@ TEST_CASE_TEMPLATE("stability: energy stays bounded for 10,000 steps at 0.9 of t
   // O((omega dt)^2) (here ~5 %): bounded, and without growth.
   CHECK(emax / e0 < 1.2);
   CHECK(emin / e0 > 0.8);
-  CHECK(std::abs(late / early - 1) < 0.01);
+  // Float's rounding acts as a weak random forcing of the top modes (+1 %
+  // over 10,000 steps measured); double has no measurable growth.
+  CHECK(std::abs(late / early - 1) < (std::is_same_v<T, float> ? 0.02 : 0.003));
 }
 
 TEST_CASE("stability: instability begins above the estimate (conservative), near Verlet's lattice limit 2/omega_max; "
