@@ -110,7 +110,7 @@ signal_run() {
   done
   kill "-$sig" "$pid" 2>/dev/null || true
   rc=0
-  wait "$pid" || rc=$?
+  { wait "$pid"; } 2>/dev/null || rc=$?  # (no "Killed" notice from bash)
 }
 
 # ------------------------------------------------------------- dc_test ---
