@@ -168,13 +168,14 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   };
 
   const auto section_nodes = mid_plane_nodes(s, 0.0);
+  const Window frame{-1.6 * D, 1.6 * D, -0.1 * D, 3.1 * D};  // section images: the stack and its surroundings
   std::vector<Json> snap_list;
   auto snapshot = [&](const std::string& tag, const std::string& title) {
     const auto file = rec.snapshot(tag);
     const auto png = out / ("damage_" + tag + ".png");
-    write_section_png(png, take_section(s, section_nodes, s.damage()), title, "damage [-]", 0.0, 1.0, h);
+    write_section_png(png, take_section(s, section_nodes, s.damage(), frame), title, "damage [-]", 0.0, 1.0, h);
     const auto soft_png = out / ("softening_" + tag + ".png");
-    write_section_png(soft_png, take_section(s, section_nodes, softening(s)),
+    write_section_png(soft_png, take_section(s, section_nodes, softening(s), frame),
                       "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
                       h);
     Json e = Json::object();
@@ -200,9 +201,9 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   auto roll = [&] {
     replace_snapshot(s, out, "before_crack", "state");
     const auto sig = s.stress();
-    before_xx = take_section(s, section_nodes, sig[0]);
-    before_yy = take_section(s, section_nodes, sig[1]);
-    before_phi = take_section(s, section_nodes, s.damage());
+    before_xx = take_section(s, section_nodes, sig[0], frame);
+    before_yy = take_section(s, section_nodes, sig[1], frame);
+    before_phi = take_section(s, section_nodes, s.damage(), frame);
     before_disp = displacement();
     before_time = s.time();
     before_step = s.step_count();

@@ -162,6 +162,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
                        ck.resuming() ? io::CsvSeries::Mode::append : io::CsvSeries::Mode::truncate);
 
   const auto section_nodes = mid_plane_nodes(s, 0.0);
+  const Window frame{-0.8 * D, 0.8 * D, -0.6 * D, 0.6 * D};  // section images: the disc and its surroundings
   Json summary = Json::object();
   std::vector<Json> snap_list;
   const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -170,9 +171,9 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     const auto file = rec.snapshot(tag);
     const auto phi = s.damage();
     const auto png = out / ("damage_" + tag + ".png");
-    write_section_png(png, take_section(s, section_nodes, phi), title, "damage [-]", 0.0, 1.0, h);
+    write_section_png(png, take_section(s, section_nodes, phi, frame), title, "damage [-]", 0.0, 1.0, h);
     const auto soft_png = out / ("softening_" + tag + ".png");
-    write_section_png(soft_png, take_section(s, section_nodes, softening(s)),
+    write_section_png(soft_png, take_section(s, section_nodes, softening(s), frame),
                       "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
                       h);
     Json e = Json::object();
@@ -198,8 +199,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   Section peak_section, peak_softening;  // the PNGs are drawn once at the end (gnuplot is slow)
   auto write_peak = [&] {
     replace_snapshot(s, out, "dc_peak", "peak");
-    peak_section = take_section(s, section_nodes, s.damage());
-    peak_softening = take_section(s, section_nodes, softening(s));
+    peak_section = take_section(s, section_nodes, s.damage(), frame);
+    peak_softening = take_section(s, section_nodes, softening(s), frame);
     peak_snap_strain = strain();
     peak_snap_stress = load() / area;
     last_peak_write = s.step_count();

@@ -102,6 +102,8 @@ def grid():
         g.append(run(f"sc{n}", "model", f"surface correction N={n}", resolution=n, **{"surface-correction": "on"}))
         g.append(run(f"pvsc{n}", "model", f"partial volume + surface correction N={n}", resolution=n,
                      **{"partial-volume": "on", "surface-correction": "on"}))
+    g.append(run("pvsc32", "model", "partial volume + surface correction N=32", resolution=32,
+                 **{"partial-volume": "on", "surface-correction": "on"}))
     # Quasi-static acceleration: local damping and ADR at fast rates.
     for r in (0.03, 0.1):
         for a in (0.1, 0.3, 0.7):
@@ -290,6 +292,22 @@ def collect(args, specs):
             "command": " ".join(meta["command"]),
         })
     ref = next((r for r in rows if r["id"] == args.reference), None)
+    # The knob's own effect: against the run at the same resolution with
+    # every other knob at the base setting (0.01 m/s, 0.8, double, ...).
+    def base_key(r, resolution):
+        return (resolution, r["strain_max"])
+    bases = {}
+    for r in rows:
+        if (r["rate_m_per_s"] == BASE["rate"] and r["dt_safety"] == BASE["dt-safety"] and r["precision"] == "double"
+                and r["calibration"] == "continuum" and not r["partial_volume"] and not r["surface_correction"]
+                and r["integrator"] == "velocity-verlet" and not r["damping"]):
+            bases.setdefault(base_key(r, r["resolution"]), r)
+    for r in rows:
+        b = bases.get(base_key(r, r["resolution"]))
+        r["base_id"] = b["id"] if b else ""
+        for key, col in (("peak_kPa", "peak_vs_base_pct"), ("strain_at_peak_pct", "strain_vs_base_pct"),
+                         ("slope_kPa_per_pct", "slope_vs_base_pct")):
+            r[col] = 100 * (r[key] / b[key] - 1) if b else math.nan
     for r in rows:
         for key, col in (("peak_kPa", "peak_err_pct"), ("strain_at_peak_pct", "strain_err_pct"),
                          ("slope_kPa_per_pct", "slope_err_pct")):
@@ -309,7 +327,8 @@ def write_csv(rows, path):
     cols = ["id", "group", "note", "resolution", "rate_m_per_s", "dt_safety", "precision", "calibration",
             "partial_volume", "surface_correction", "integrator", "damping", "strain_max", "threads", "nodes",
             "bonds", "steps", "dt_s", "peak_kPa", "peak_err_pct", "strain_at_peak_pct", "strain_err_pct",
-            "has_peak", "slope_kPa_per_pct", "slope_err_pct", "noise_kPa", "summary_peak_kPa", "wall_s", "cpu_s",
+            "has_peak", "slope_kPa_per_pct", "slope_err_pct", "noise_kPa", "base_id", "peak_vs_base_pct",
+            "strain_vs_base_pct", "slope_vs_base_pct", "summary_peak_kPa", "wall_s", "cpu_s",
             "driver_wall_s", "cpu_share", "rss_MB", "tree_maxrss_MB", "load_start", "load_mean", "load_end",
             "started_utc", "binary_commit", "command"]
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
@@ -337,14 +356,16 @@ def knob_text(r):
 
 def markdown(rows):
     lines = ["| run | N | rate m/s | dt/dt_c | prec | model / integrator | peak kPa | err % | strain at peak % | "
-             "err % | slope err % | CPU s | wall s | load | RSS MB |",
-             "|---|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "err % | slope err % | peak vs same-N base % | strain vs base % | CPU s | wall s | load | RSS MB |",
+             "|---|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         peak = fmt(r["peak_kPa"], ".2f") + ("" if r["has_peak"] else " (no drop)")
         lines.append(
             f"| {r['id']} | {r['resolution']} | {r['rate_m_per_s']:g} | {r['dt_safety']:g} | {r['precision']} | "
             f"{knob_text(r)} | {peak} | {fmt(r['peak_err_pct'], '+.1f')} | {fmt(r['strain_at_peak_pct'], '.2f')} | "
-            f"{fmt(r['strain_err_pct'], '+.1f')} | {fmt(r['slope_err_pct'], '+.1f')} | {r['cpu_s']:.0f} | "
+            f"{fmt(r['strain_err_pct'], '+.1f')} | {fmt(r['slope_err_pct'], '+.1f')} | "
+            f"{'' if r['base_id'] == r['id'] else fmt(r['peak_vs_base_pct'], '+.2f')} | "
+            f"{'' if r['base_id'] == r['id'] else fmt(r['strain_vs_base_pct'], '+.2f')} | {r['cpu_s']:.0f} | "
             f"{r['wall_s']:.0f} | {r['load_mean']:.1f} | {r['rss_MB']:.0f} |")
     return "\n".join(lines) + "\n"
 
@@ -363,12 +384,16 @@ GROUP_STYLE = [  # group, gnuplot point type, colour, legend
 
 
 def plot(rows, ref, png):
+    """Four panels against CPU time: the error of the peak stress and of the
+    strain at peak against the reference (top), and the change each knob
+    makes against the same-resolution base run (bottom)."""
     if not ref or not shutil.which("gnuplot"):
         print("no reference run or no gnuplot: plot skipped", file=sys.stderr)
         return
     work = os.path.join(os.path.dirname(os.path.abspath(png)), ".plot")
     os.makedirs(work, exist_ok=True)
-    plots_a, plots_b = [], []
+    cols = {"peak_err_pct": 2, "strain_err_pct": 3, "peak_vs_base_pct": 4, "strain_vs_base_pct": 5}
+    plots = {c: [] for c in cols}
     for group, pt, colour, title in GROUP_STYLE:
         sel = [r for r in rows if r["group"] == group]
         if not sel:
@@ -376,32 +401,95 @@ def plot(rows, ref, png):
         dat = os.path.join(work, f"{group}.dat")
         with open(dat, "w") as f:
             for r in sel:
-                f.write(f"{r['cpu_s']:.6g} {max(abs(r['peak_err_pct']), 0.01):.6g} "
-                        f"{max(abs(r['strain_err_pct']), 0.01):.6g} {r['id']}\n")
-        t = f"title '{title}'" if title else "notitle"
-        plots_a.append(f"'{dat}' using 1:2 with points pt {pt} ps 1.6 lc rgb '{colour}' {t}")
-        plots_b.append(f"'{dat}' using 1:3 with points pt {pt} ps 1.6 lc rgb '{colour}' notitle")
-        plots_a.append(f"'{dat}' using 1:2:4 with labels offset 0.8,0.6 font ',7' tc rgb '{colour}' notitle")
-        plots_b.append(f"'{dat}' using 1:3:4 with labels offset 0.8,0.6 font ',7' tc rgb '{colour}' notitle")
+                vals = []
+                for c in cols:
+                    v = r[c]
+                    vals.append("NaN" if (math.isnan(v) or r["base_id"] == r["id"] and "base" in c)
+                                else f"{max(abs(v), 0.01):.6g}")
+                f.write(f"{r['cpu_s']:.6g} {' '.join(vals)} {r['id']}\n")
+        for c, k in cols.items():
+            t = f"title '{title}'" if title and c == "strain_vs_base_pct" else "notitle"
+            plots[c].append(f"'{dat}' using 1:{k} with points pt {pt} ps 1.6 lc rgb '{colour}' {t}")
+            plots[c].append(f"'{dat}' using 1:{k}:{len(cols) + 2} with labels offset 0,0.7 font ',7' "
+                            f"tc rgb '{colour}' notitle")
+    ylabels = {"peak_err_pct": "|peak tensile stress - reference| [%]",
+               "strain_err_pct": "|strain at peak - reference| [%]",
+               "peak_vs_base_pct": "|peak stress - same-N base run| [%]",
+               "strain_vs_base_pct": "|strain at peak - same-N base run| [%]"}
     gp = os.path.join(work, "tradeoffs.gp")
     with open(gp, "w") as f:
-        f.write(f"""set terminal pngcairo size 1400,1000 font ',10'
+        f.write(f"""set terminal pngcairo noenhanced size 1600,1150 font ',10'
 set output '{png}'
-set multiplot layout 2,1 title "DC test: error against the reference (N = {ref['resolution']}, {ref['rate_m_per_s']:g} m/s, \
-{ref['peak_kPa']:.2f} kPa at {ref['strain_at_peak_pct']:.2f} %) vs cost (CPU seconds, 1 thread)"
+set multiplot layout 2,2 title "DC test: error against cost. Reference: N = {ref['resolution']}, {ref['rate_m_per_s']:g} m/s, \
+{ref['peak_kPa']:.2f} kPa at {ref['strain_at_peak_pct']:.2f} % ({ref['cpu_s']:.0f} CPU s). Bottom: each knob's own effect, \
+against the run at the same resolution with the base knobs (0.01 m/s, dt 0.8, double, continuum, Verlet); \
+values below 0.01 % drawn at 0.01 %"
 set logscale xy
 set grid
-set xlabel 'CPU time of the run [s] (log)'
-set key outside right top
-set ylabel '|error of peak tensile stress| [%]'
-plot {', '.join(plots_a)}
-set ylabel '|error of axial strain at peak| [%]'
+set xlabel 'CPU time of the run [s], 1 thread (log)'
+set yrange [0.01:100]
+set format y '%g'
 set key off
-plot {', '.join(plots_b)}
-unset multiplot
 """)
+        for c in cols:
+            if c == "strain_vs_base_pct":
+                f.write("set key top right font ',9' box opaque\n")
+            f.write(f"set ylabel '{ylabels[c]}'\nplot {', '.join(plots[c])}\n")
+        f.write("unset multiplot\n")
     subprocess.run(["gnuplot", gp], check=True)
     print(f"plot: {png}")
+
+
+CURVE_PANELS = [  # title, run ids
+    ("resolution (0.01 m/s)", ["res12", "res16", "res24", "res32", "res40", "ref"]),
+    ("N = 24: loading rate, local damping, ADR", ["rate24_0.003", "res24", "rate24_0.03", "rate24_0.1",
+                                                  "damp0.3_0.1", "adr_0.01", "adr_0.03"]),
+]
+
+
+def plot_curves(args, png):
+    """Stress-strain curves of selected runs (the ones that exist), for the doc."""
+    if not shutil.which("gnuplot"):
+        return
+    panels = []
+    for title, ids in CURVE_PANELS:
+        items = []
+        for id_ in ids:
+            f = os.path.join(args.runs, id_, "stress_strain.csv")
+            meta = os.path.join(args.runs, id_, "study.json")
+            if os.path.isfile(f) and os.path.isfile(meta):
+                o = json.load(open(meta))["opts"]
+                label = f"{id_}: N={o['resolution']}, {o['rate']:g} m/s"
+                if o["integrator"] == "adr":
+                    label += ", ADR"
+                if o["damping"]:
+                    label += f", damping {o['damping']:g}"
+                items.append(f"'{f}' using (100*column('axial_strain')):(column('tensile_stress_Pa')/1e3) "
+                             f"with lines lw 1.5 title '{label}'")
+        if items:
+            panels.append((title, items))
+    if not panels:
+        return
+    work = os.path.join(os.path.dirname(os.path.abspath(png)), ".plot")
+    os.makedirs(work, exist_ok=True)
+    gp = os.path.join(work, "curves.gp")
+    with open(gp, "w") as f:
+        f.write(f"""set terminal pngcairo noenhanced size 1400,{500 * len(panels)} font ',10'
+set output '{png}'
+set datafile separator ','
+set multiplot layout {len(panels)},1
+set grid
+set key outside right top
+set xlabel 'axial strain [%]'
+set ylabel 'tensile stress 2P/(pi D t) [kPa]'
+set xrange [0:4.5]
+set yrange [0:*]
+""")
+        for title, items in panels:
+            f.write(f"set title '{title}'\nplot {', '.join(items)}\n")
+        f.write("unset multiplot\n")
+    subprocess.run(["gnuplot", gp], check=True)
+    print(f"curves: {png}")
 
 
 def main():
@@ -413,6 +501,7 @@ def main():
     ap.add_argument("--results", default=os.path.join(HERE, "results", "runs.csv"), help="CSV of all runs")
     ap.add_argument("--markdown", default=None, help="write the table here (default: print it)")
     ap.add_argument("--plot", default=None, help="PNG of error against CPU time")
+    ap.add_argument("--curves", default=None, help="PNG of the stress-strain curves of selected runs")
     ap.add_argument("--reference", default="ref", help="run id of the reference (default: ref)")
     ap.add_argument("--only", default="", help="comma-separated run ids")
     ap.add_argument("--group", default="", help="comma-separated groups")
@@ -451,6 +540,8 @@ def main():
         print(table)
     if args.plot:
         plot(rows, ref, os.path.abspath(args.plot))
+    if args.curves:
+        plot_curves(args, os.path.abspath(args.curves))
     if not ref:
         print(f"note: no completed reference run '{args.reference}' yet: errors are blank", file=sys.stderr)
     return 0

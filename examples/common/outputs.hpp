@@ -37,17 +37,32 @@ std::vector<std::size_t> mid_plane_nodes(const S& s, double y0 = 0.0) {
 /// A field on the mid-plane section: deformed x and z [m] and the value.
 struct Section {
   std::vector<double> x, z, value;
-  double y = 0.0;  ///< reference y of the layer [m]
+  double y = 0.0;           ///< reference y of the layer [m]
+  std::size_t outside = 0;  ///< section nodes outside the window (fragments flown away), not drawn
 };
 
-/// Extracts `value` (one per node) on `nodes`, at the deformed positions.
+/// The part of the x-z plane a section image shows [m]: fixed, so that
+/// frames compare and a few fragments thrown far away do not shrink the
+/// specimen to a dot.
+struct Window {
+  double x0, x1, z0, z1;
+  bool contains(double x, double z) const { return x >= x0 && x <= x1 && z >= z0 && z <= z1; }
+};
+
+/// Extracts `value` (one per node) on `nodes`, at the deformed positions
+/// inside `window`.
 template <class S, class V>
-Section take_section(const S& s, const std::vector<std::size_t>& nodes, const V& value) {
+Section take_section(const S& s, const std::vector<std::size_t>& nodes, const V& value, const Window& window) {
   Section sec;
   const auto& st = s.state();
   for (std::size_t i : nodes) {
-    sec.x.push_back(double(st.X.x[i]) + double(st.u.x[i]));
-    sec.z.push_back(double(st.X.z[i]) + double(st.u.z[i]));
+    const double x = double(st.X.x[i]) + double(st.u.x[i]), z = double(st.X.z[i]) + double(st.u.z[i]);
+    if (!window.contains(x, z)) {
+      ++sec.outside;
+      continue;
+    }
+    sec.x.push_back(x);
+    sec.z.push_back(z);
     sec.value.push_back(double(value[i]));
   }
   if (!nodes.empty()) sec.y = double(st.X.y[nodes.front()]);
@@ -60,7 +75,7 @@ inline bool write_section_png(const std::filesystem::path& png, const Section& s
                               const std::string& value_label, double vmin, double vmax, double h,
                               const std::string& palette = {}) {
   io::FieldPlotOptions o;
-  o.title = title;
+  o.title = sec.outside ? title + " (" + std::to_string(sec.outside) + " nodes outside the frame)" : title;
   o.a_label = "x [m]";
   o.b_label = "z [m]";
   o.value_label = value_label;
