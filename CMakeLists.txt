@@ -8,7 +8,7 @@
 #   PDEM_BUILD_TESTS     doctest executables + install_consumer   (ON when top-level)
 #   PDEM_BUILD_EXAMPLES  examples/*.cpp and examples/<name>/main.cpp (ON when top-level)
 #   PDEM_BUILD_BENCH     bench/bench_*.cpp, Google Benchmark       (OFF)
-#   PDEM_NATIVE          -march=native for examples and benchmarks (OFF)
+#   PDEM_NATIVE          -march=native for examples and benchmarks (ON)
 #   PDEM_SANITIZE        ASan + UBSan for the tests                (OFF)
 #   PDEM_WERROR          -Werror for tests, examples, benchmarks   (OFF; ON in CI)
 cmake_minimum_required(VERSION 3.21...3.25)
@@ -24,7 +24,10 @@ include(GNUInstallDirs)
 option(PDEM_BUILD_TESTS "Build the doctest suites and the install_consumer test" ${PROJECT_IS_TOP_LEVEL})
 option(PDEM_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(PDEM_BUILD_BENCH "Build the Google Benchmark executables" OFF)
-option(PDEM_NATIVE "Compile examples and benchmarks with -march=native" OFF)
+# Examples and benchmarks run where they are built; -march=native buys 1.9x
+# on the double bond loop (AVX-512 gathers and square roots, see
+# docs/performance.md). OFF for binaries that must run on other CPUs.
+option(PDEM_NATIVE "Compile examples and benchmarks with -march=native" ON)
 option(PDEM_SANITIZE "Compile the tests with AddressSanitizer and UBSan" OFF)
 option(PDEM_WERROR "Turn warnings into errors in tests, examples and benchmarks" OFF)
 
@@ -76,6 +79,16 @@ add_library(pdem_native INTERFACE)
 if(PDEM_NATIVE)
   target_compile_options(pdem_native INTERFACE -march=native)
 endif()
+
+# The bond loop vectorises only when the compiler may drop errno from sqrt
+# (-fno-math-errno; pdem never reads errno) and, for the bilinear law in
+# double, may if-convert float<->double conversions (-fno-trapping-math).
+# Neither changes a result: no reassociation, IEEE arithmetic throughout.
+# Examples and benchmarks get both; docs/performance.md measures what they
+# buy and tells applications to add them.
+add_library(pdem_vector_math INTERFACE)
+target_compile_options(pdem_vector_math INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-math-errno;-fno-trapping-math>)
 
 add_library(pdem_sanitize INTERFACE)
 if(PDEM_SANITIZE)

@@ -1,17 +1,8 @@
 # Benchmarks (PDEM_BUILD_BENCH=ON): every bench/bench_<component>.cpp becomes
 # the executable bench_<component> in build/bench/, linked with Google
 # Benchmark. Each file provides its own main, i.e. ends with BENCHMARK_MAIN().
-# Configure with -DCMAKE_BUILD_TYPE=Release (the default) and, for numbers
-# on this machine only, -DPDEM_NATIVE=ON.
-
-# The bond loop vectorises only when the compiler may drop errno from sqrt
-# (-fno-math-errno; pdem never reads errno) and, for the bilinear law in
-# double, may if-convert float<->double conversions (-fno-trapping-math).
-# Neither changes a result: no reassociation, IEEE arithmetic throughout.
-# docs/performance.md measures what they buy.
-add_library(pdem_bench_math INTERFACE)
-target_compile_options(pdem_bench_math INTERFACE
-  $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-math-errno;-fno-trapping-math>)
+# Configure with -DCMAKE_BUILD_TYPE=Release (the default); PDEM_NATIVE (ON by
+# default) and pdem_vector_math (top-level CMakeLists.txt) apply.
 
 file(GLOB pdem_bench_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
 list(SORT pdem_bench_sources)
@@ -24,13 +15,13 @@ foreach(pdem_src IN LISTS pdem_bench_sources)
   endif()
   add_executable(${pdem_name} "${pdem_src}")
   target_link_libraries(${pdem_name} PRIVATE
-    pdem::pdem benchmark::benchmark pdem_warnings pdem_native pdem_bench_math)
+    pdem::pdem benchmark::benchmark pdem_warnings pdem_native pdem_vector_math)
 endforeach()
 
 # pdem's side of bench/compare_lammps (a plain executable, not Google
 # Benchmark): pdem_peer --case pd|dem ... (see bench/pdem_peer.cpp).
 add_executable(pdem_peer pdem_peer.cpp)
-target_link_libraries(pdem_peer PRIVATE pdem::pdem pdem_warnings pdem_native pdem_bench_math)
+target_link_libraries(pdem_peer PRIVATE pdem::pdem pdem_warnings pdem_native pdem_vector_math)
 
 list(LENGTH pdem_bench_sources pdem_n)
 message(STATUS "pdem: ${pdem_n} benchmark(s) from bench/bench_*.cpp")

@@ -1,7 +1,7 @@
 // pdem's side of the LAMMPS speed comparison (bench/compare_lammps/README.md
 // defines the cases and this interface):
 //
-//   pdem_peer --case pd  --nodes-per-side N --steps 200 --threads T
+//   pdem_peer --case pd  --nodes-per-side N --steps 200 --threads T [--contact on]
 //   pdem_peer --case dem --positions FILE   --steps 200 --threads T
 //
 // Prints one line
@@ -14,7 +14,10 @@
 //      continuum micromodulus c = 12 E / (pi delta^4), E = 4.5 MPa,
 //      rho = 1900 kg/m^3, no breakage (s0 = 1, as LAMMPS's s00), dt = 1e-6 s,
 //      v_x = 1e-3 sin(2 pi x / Lx) m/s with x from the block's lower face
-//      and Lx = N h, velocity Verlet.
+//      and Lx = N h, velocity Verlet. --contact on: the same block in
+//      Solver<Pmb, HertzMindlin> (the full PD-DEM step of the DC driver:
+//      contact detection, candidate filtering and the contact stage run,
+//      no node of an intact block is a candidate), nu = 0.25, friction 0.5.
 // dem: one free sphere of diameter 7.8125e-4 m per line of FILE ("x y z" [m]),
 //      Hertz-Mindlin (pdem::HertzMindlin) with E = 4.5 MPa, nu = 0.3,
 //      rho = 1900, friction 0.5, restitution 0.73 (about 10 % of critical
@@ -53,11 +56,12 @@ struct Args {
   long long steps = 200;
   int threads = 1;
   std::string positions;
+  bool contact = false;
 };
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "pdem_peer: " << why << "\n"
-            << "usage: pdem_peer --case pd  --nodes-per-side N [--steps S] [--threads T]\n"
+            << "usage: pdem_peer --case pd  --nodes-per-side N [--steps S] [--threads T] [--contact on|off]\n"
             << "       pdem_peer --case dem --positions FILE   [--steps S] [--threads T]\n";
   std::exit(1);
 }
@@ -81,6 +85,10 @@ Args parse(int argc, char** argv) {
     else if (f == "--steps") a.steps = to_int(f, v, 0);
     else if (f == "--threads") a.threads = int(to_int(f, v, 1));
     else if (f == "--positions") a.positions = v;
+    else if (f == "--contact") {
+      if (std::string(v) != "on" && std::string(v) != "off") usage("--contact needs on or off, got '" + std::string(v) + "'");
+      a.contact = std::string(v) == "on";
+    }
     else usage("unknown flag " + f);
   }
   if (a.kase != "pd" && a.kase != "dem") usage("--case must be pd or dem");
@@ -95,18 +103,20 @@ void report(long long bonds, long long particles, long long steps, double second
               double(bonds) * double(steps) / s, double(particles) * double(steps) / s, seconds);
 }
 
+template <class Contact>
 int run_pd(const Args& a) {
   const double L = double(a.n) * kH;
   pdem::Scene scene(kH);
   // A box [0, N h]^3 anchored at its centre: nodes at (k + 1/2) h, k = 0..N-1.
-  scene.add_body(pdem::Box({0, 0, 0}, {L, L, L}), pdem::Material{.E = kE, .rho = kRho}, "block");
+  scene.add_body(pdem::Box({0, 0, 0}, {L, L, L}),
+                 pdem::Material{.E = kE, .rho = kRho, .nu = 0.25, .restitution = 0.5, .friction = 0.5}, "block");
   const pdem::Horizon hz(kH, 3.0);
   using Law = pdem::Pmb<double>;
   const double c = pdem::micromodulus(kE, hz, pdem::Calibration::continuum);
   pdem::SolverConfig cfg;
   cfg.dt = kDt;
   cfg.quiet = true;
-  pdem::Solver<Law> s(scene, Law(c, 1.0, hz.delta()), cfg);
+  pdem::Solver<Law, Contact> s(scene, Law(c, 1.0, hz.delta()), cfg);
   if (s.num_nodes() != std::size_t(a.n * a.n * a.n)) {
     std::cerr << "pdem_peer: expected " << a.n * a.n * a.n << " nodes, the scene has " << s.num_nodes() << "\n";
     return 2;
@@ -198,7 +208,8 @@ int main(int argc, char** argv) {
   if (a.threads != 1) std::cerr << "pdem_peer: built without OpenMP, --threads " << a.threads << " ignored\n";
 #endif
   try {
-    return a.kase == "pd" ? run_pd(a) : run_dem(a);
+    if (a.kase == "dem") return run_dem(a);
+    return a.contact ? run_pd<pdem::HertzMindlin<double>>(a) : run_pd<pdem::NoContact>(a);
   } catch (const std::exception& e) {
     std::cerr << "pdem_peer: " << e.what() << "\n";
     return 2;

@@ -5,7 +5,8 @@
 #   examples/dc_test.cpp            ->  build/examples/dc_test
 #   examples/brazilian/main.cpp     ->  build/examples/brazilian
 #
-# Linked with pdem::pdem and the warning flags; -march=native with PDEM_NATIVE.
+# Linked with pdem::pdem and the warning flags; -march=native with PDEM_NATIVE
+# (default ON) and -fno-math-errno -fno-trapping-math (pdem_vector_math).
 
 function(pdem_add_example name)
   if(TARGET ${name})
@@ -13,7 +14,7 @@ function(pdem_add_example name)
       "pdem: example '${name}' (${ARGN}) clashes with an existing target of that name. Rename it.")
   endif()
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE pdem::pdem pdem_warnings pdem_native)
+  target_link_libraries(${name} PRIVATE pdem::pdem pdem_warnings pdem_native pdem_vector_math)
   set_target_properties(${name} PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
 endfunction()
