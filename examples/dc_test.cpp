@@ -45,14 +45,21 @@ using namespace pdem;
 using namespace pdem::examples;
 
 /// The finest resolution that completes in about 5 minutes on the 2-core
-/// development machine (measured: docs/validation.md).
-constexpr int default_resolution = 24;
+/// development machine at the default rate (measured: docs/validation.md).
+constexpr int default_resolution = 48;
+/// The default wall speed [m/s]: 10 times the paper's 0.001 m/s. The
+/// trade-off study (docs/tradeoffs.md) measures what this costs: the peak
+/// stress and its strain change by less than 1 %, while the run is 10 times
+/// shorter, which buys the resolution (resolution error at N = 24: -20 %).
+/// --rate 0.001 runs the paper's loading.
+constexpr double default_rate = 0.01;
 
 struct DcOptions {
   RunOptions run;
   /// Stop at this axial strain [-]: past the paper's drop (which ends near
-  /// 3 %) and past the peak at the default resolution (3.4 %, measured).
-  double strain_max = 0.036;
+  /// 3 %) and past the peak and the drop at the default resolution (peak at
+  /// 3.8 %, stress gone by 4.05 %, measured).
+  double strain_max = 0.042;
   bool partial_volume = false;      ///< PA-HHB partial-volume bond weights (MODEL.md 4a)
   bool surface_correction = false;  ///< volume-method surface correction (MODEL.md 4a)
   std::string integrator = "verlet";  ///< verlet, or adr (adaptive dynamic relaxation, MODEL.md 4)
@@ -427,7 +434,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
 int main(int argc, char** argv) {
   DcOptions o;
   o.run.resolution = default_resolution;
-  o.run.rate = 0.001;
+  o.run.rate = default_rate;
   o.run.out = "out/dc";
   o.run.mat.wall_friction = 0.5;
   Cli cli("dc_test",
@@ -435,7 +442,7 @@ int main(int argc, char** argv) {
           "pre-crack at 45 degrees, between two rigid walls; PD-DEM with bilinear bond softening, as in the\n"
           "source paper (MODEL.md 5.1). Writes stress_strain.csv/.png, VTU/PVD damage snapshots, mid-plane\n"
           "damage PNGs and summary.json into --out.");
-  add_common_options(cli, o.run, "speed of the lower wall, moving up [m/s] (the paper: 0.001)");
+  add_common_options(cli, o.run, "speed of the lower wall, moving up [m/s] (the paper: 0.001; the default is 10x faster, docs/tradeoffs.md)");
   cli.number("strain-max", o.strain_max, "stop at this axial strain (wall displacement / D) [-]",
              [](double v) { return v > 0.0 && v < 0.5; }, "must lie in (0, 0.5)");
   auto on_off = [&cli](const char* name, bool& target, const char* help) {
