@@ -14,6 +14,16 @@
 #include <mutex>
 #include <numbers>
 
+/// Forces inlining of a per-pair kernel into its loop (GCC, Clang): without
+/// it the contact law is a call per pair, its arguments spilled to memory.
+#ifndef PDEM_ALWAYS_INLINE
+#if defined(__GNUC__) || defined(__clang__)
+#define PDEM_ALWAYS_INLINE [[gnu::always_inline]] inline
+#else
+#define PDEM_ALWAYS_INLINE inline
+#endif
+#endif
+
 namespace pdem {
 namespace detail {
 
@@ -144,6 +154,9 @@ struct HertzMindlin {
     T Gstar = T(0);  ///< effective shear modulus G* [Pa]
     T gamma = T(0);  ///< damping factor -2 sqrt(5/6) beta >= 0 [-]
     T mu = T(0);     ///< Coulomb friction coefficient [-]
+    /// sqrt(St / Sn) = sqrt(4 G* / E*) [-]: the tangential damping
+    /// sqrt(St m*) is this times the normal one, one square root less per pair.
+    T rt = T(0);
   };
   using pair_type = Pair;
 
@@ -171,6 +184,7 @@ struct HertzMindlin {
     p.Gstar = T(1.0 / (2.0 * (2.0 - a.nu) * (1.0 + a.nu) / a.E + 2.0 * (2.0 - b.nu) * (1.0 + b.nu) / b.E));
     p.gamma = T(detail::hertz_damping_for_restitution(std::min(a.restitution, b.restitution)));
     p.mu = T(std::min(a.friction, b.friction));
+    p.rt = T(std::sqrt(4.0 * double(p.Gstar) / double(p.Estar)));
     return p;
   }
 
@@ -184,6 +198,7 @@ struct HertzMindlin {
     p.Gstar = T(a.E / (2.0 * (2.0 - a.nu) * (1.0 + a.nu)));
     p.gamma = T(detail::hertz_damping_for_restitution(a.restitution));
     p.mu = T(friction);
+    p.rt = T(std::sqrt(4.0 * double(p.Gstar) / double(p.Estar)));
     return p;
   }
 
@@ -196,32 +211,56 @@ struct HertzMindlin {
   /// @param vrel  velocity of that node's contact point relative to the other's [m/s]
   /// @param dt    time step [s]: the tangential displacement increment is v_t dt
   /// @param ft    in/out: the contact's tangential spring force [N]
-  vec_type force(const Pair& p, T Rs, T ms, T dn, const vec_type& n, const vec_type& vrel, T dt,
-                 vec_type& ft) const noexcept {
+  PDEM_ALWAYS_INLINE vec_type force(const Pair& p, T Rs, T ms, T dn, const vec_type& n, const vec_type& vrel, T dt,
+                                    vec_type& ft) const noexcept {
+    T fx = ft.x(), fy = ft.y(), fz = ft.z(), Fx, Fy, Fz;
+    force_xyz(p, Rs, ms, dn, n.x(), n.y(), n.z(), vrel.x(), vrel.y(), vrel.z(), dt, fx, fy, fz, Fx, Fy, Fz);
+    ft = vec_type(fx, fy, fz);
+    return vec_type(Fx, Fy, Fz);
+  }
+
+  /// force() on components, for loops over many pairs that vectorise (no
+  /// Eigen packet code, no branch): unit normal (nx, ny, nz), relative
+  /// velocity (vx, vy, vz) [m/s], spring force (fx, fy, fz) [N] in/out, the
+  /// contact force (Fx, Fy, Fz) [N] out.
+  PDEM_ALWAYS_INLINE static void force_xyz(const Pair& p, T Rs, T ms, T dn, T nx, T ny, T nz, T vx, T vy, T vz,
+                                           T dt, T& fx, T& fy, T& fz, T& Fx, T& Fy, T& Fz) noexcept {
     const T a = std::sqrt(Rs * dn);  // contact radius [m]
     const T Sn = T(2) * p.Estar * a;
-    const T vn = vrel.dot(n);
+    const T vn = vx * nx + vy * ny + vz * nz;
+    // Damping coefficients gamma sqrt(S m*): sqrt(St m*) = rt sqrt(Sn m*).
+    const T cn = p.gamma * std::sqrt(Sn * ms), ct = cn * p.rt;
     // No cohesion: the damped force is clipped at zero (see the class comment).
-    const T Fn = std::max(T(0), T(4) / T(3) * p.Estar * a * dn - p.gamma * std::sqrt(Sn * ms) * vn);
-    const vec_type vt = vrel - vn * n;
+    const T Fn = std::max(T(0), T(4) / T(3) * p.Estar * a * dn - cn * vn);
+    const T vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
     // Incremental Mindlin force: rotate the kept force into the current
-    // tangent plane, keeping its magnitude, then add the increment.
-    const T f2 = ft.squaredNorm();
-    if (f2 > T(0)) {
-      ft -= ft.dot(n) * n;
-      const T g2 = ft.squaredNorm();
-      ft = g2 > T(0) ? vec_type(ft * std::sqrt(f2 / g2)) : vec_type::Zero();
-    }
-    const T St = T(8) * p.Gstar * a;
-    ft -= (St * dt) * vt;
-    vec_type Ft = ft - (p.gamma * std::sqrt(St * ms)) * vt;
+    // tangent plane, keeping its magnitude (a zero force stays zero), then
+    // add the increment.
+    const T f2 = fx * fx + fy * fy + fz * fz;
+    const T fdn = fx * nx + fy * ny + fz * nz;
+    T gx = fx - fdn * nx, gy = fy - fdn * ny, gz = fz - fdn * nz;
+    const T g2 = gx * gx + gy * gy + gz * gz;
+    const T rot = g2 > T(0) ? std::sqrt(f2 / g2) : T(0);
+    const T St = T(8) * p.Gstar * a, sdt = St * dt;
+    gx = gx * rot - sdt * vtx;
+    gy = gy * rot - sdt * vty;
+    gz = gz * rot - sdt * vtz;
+    T Tx = gx - ct * vtx, Ty = gy - ct * vty, Tz = gz - ct * vtz;
     const T lim = p.mu * Fn;
-    const T F2 = Ft.squaredNorm();
-    if (F2 > lim * lim) {
-      Ft *= lim / std::sqrt(F2);
-      ft = Ft;  // gross sliding: the spring sits at Coulomb's limit
-    }
-    return Fn * n + Ft;
+    const T F2 = Tx * Tx + Ty * Ty + Tz * Tz;
+    // Gross sliding: the total is capped at Coulomb's limit and the spring
+    // sits there (a factor of 1 otherwise changes no bit).
+    const bool slide = F2 > lim * lim;
+    const T cap = slide ? lim / std::sqrt(F2) : T(1);
+    Tx *= cap;
+    Ty *= cap;
+    Tz *= cap;
+    fx = slide ? Tx : gx;
+    fy = slide ? Ty : gy;
+    fz = slide ? Tz : gz;
+    Fx = Fn * nx + Tx;
+    Fy = Fn * ny + Ty;
+    Fz = Fn * nz + Tz;
   }
 
   /// Tangent normal stiffness Sn = 2 E* sqrt(R* dn) [N/m].
