@@ -25,6 +25,18 @@
 #include <omp.h>
 #endif
 
+/// Keeps a function out of line and uncloned (GCC's IPA would otherwise
+/// specialise copies per call site): one compiled body for every caller.
+#ifndef PDEM_NOINLINE
+#if defined(__clang__)
+#define PDEM_NOINLINE [[gnu::noinline]]
+#elif defined(__GNUC__)
+#define PDEM_NOINLINE [[gnu::noipa]]
+#else
+#define PDEM_NOINLINE
+#endif
+#endif
+
 namespace pdem {
 
 /// Options of the contact stage (used only with an enabled contact law).
@@ -216,33 +228,62 @@ public:
       return offset_t(ni[a]) == off[a + 1] - off[a] || bond_intact(k);
     };
     std::size_t active = 0;
-#pragma omp parallel for if (np > detail::omp_min_items) schedule(static) reduction(+ : active)
-    for (std::size_t p = 0; p < np; ++p) {
-      const std::size_t i = std::size_t(m_pi[p]), j = std::size_t(m_pj[p]);
-      const vec d((s.X.x[i] - s.X.x[j]) + (s.u.x[i] - s.u.x[j]), (s.X.y[i] - s.X.y[j]) + (s.u.y[i] - s.u.y[j]),
-                  (s.X.z[i] - s.X.z[j]) + (s.u.z[i] - s.u.z[j]));
-      const T r2 = d.squaredNorm();
-      if (!(r2 < d2max) || !(r2 > T(0)) || bonded(m_kij[p], i) || bonded(m_kji[p], j)) {
-        if (m_ptouch[p]) {
-          m_ptouch[p] = 0;
-          set3(m_pft, p, vec::Zero());  // an open contact forgets its history
+    const std::size_t nc = m_cand.size();
+    // Row by row: the pairs (i, j) of candidate i are contiguous, so i's
+    // state is read once per row. Touching pairs are queued in lanes and
+    // evaluated kLanes at a time (eval_lanes).
+    // Raw pointers: the lane stores could alias the vectors' own pointers,
+    // which the compiler would then reload for every pair.
+    const T *Xx = s.X.x.data(), *Xy = s.X.y.data(), *Xz = s.X.z.data();
+    const T *ux = s.u.x.data(), *uy = s.u.y.data(), *uz = s.u.z.data();
+    const LaneSource src{s.v.x.data(), s.v.y.data(), s.v.z.data(), m_omega.x.data(), m_omega.y.data(),
+                         m_omega.z.data(), s.mass.data(), m_pft.x.data(), m_pft.y.data(), m_pft.z.data()};
+    const index_t* pj = m_pj.data();
+    const int* cls = m_class.data();
+    const std::uint8_t* pbond = m_pbond.data();
+    std::uint8_t* ptouch = m_ptouch.data();
+#pragma omp parallel if (np > detail::omp_min_items) reduction(+ : active)
+    {
+      Lanes L;
+      int n = 0;  // queued lanes (a local: no store-load chain through L)
+#pragma omp for schedule(static) nowait
+      for (std::size_t a = 0; a < nc; ++a) {
+        const std::size_t i = std::size_t(m_cand[a]);
+        const T xi = Xx[i], yi = Xy[i], zi = Xz[i], uxi = ux[i], uyi = uy[i], uzi = uz[i];
+        const pair_type* pt = m_pairs.data() + std::size_t(cls[i]) * U;
+        const std::size_t p1 = std::size_t(m_poff[a + 1]);
+        for (std::size_t p = std::size_t(m_poff[a]); p < p1; ++p) {
+          const std::size_t j = std::size_t(pj[p]);
+          const T dx = (xi - Xx[j]) + (uxi - ux[j]), dy = (yi - Xy[j]) + (uyi - uy[j]),
+                  dz = (zi - Xz[j]) + (uzi - uz[j]);
+          const T r2 = dx * dx + dy * dy + dz * dz;
+          const bool touch =
+              r2 < d2max && r2 > T(0) && !(pbond[p] && (bonded(m_kij[p], i) || bonded(m_kji[p], j)));
+          if (!touch && ptouch[p]) {
+            set3(m_pft, p, vec::Zero());  // an open contact forgets its history
+            m_pout[p] = PairOut{};
+          }
+          ptouch[p] = touch ? 1 : 0;
+          // The lane is filled whether or not the pair touches and kept only
+          // if it does: no branch on the overlap test.
+          const int l = n;
+          L.p[l] = p;
+          L.i[l] = index_t(i);
+          L.j[l] = index_t(j);
+          L.pc[l] = pt + cls[j];
+          L.dx[l] = dx;
+          L.dy[l] = dy;
+          L.dz[l] = dz;
+          L.r2[l] = r2;
+          n += touch ? 1 : 0;
+          if (n == kLanes) {
+            eval_lanes(L, n, src, law, R, dt);
+            n = 0;
+          }
+          active += touch ? 1 : 0;
         }
-        continue;
       }
-      m_ptouch[p] = 1;
-      const T r = std::sqrt(r2);
-      const vec nrm = d / r;  // from j to i
-      const vec wsum(m_omega.x[i] + m_omega.x[j], m_omega.y[i] + m_omega.y[j], m_omega.z[i] + m_omega.z[j]);
-      const vec vrel =
-          vec(s.v.x[i] - s.v.x[j], s.v.y[i] - s.v.y[j], s.v.z[i] - s.v.z[j]) - R * wsum.cross(nrm);
-      const T mi = s.mass[i], mj = s.mass[j];
-      vec ft = get3(m_pft, p);
-      const vec F = law.force(m_pairs[std::size_t(m_class[i]) * U + std::size_t(m_class[j])], T(0.5) * R,
-                              mi * mj / (mi + mj), T(2) * R - r, nrm, vrel, dt, ft);
-      set3(m_pft, p, ft);
-      set3(m_pF, p, F);
-      set3(m_pt, p, vec(-nrm.cross(F)));  // torque per unit branch length, same on i and j
-      ++active;
+      if (n > 0) eval_lanes(L, n, src, law, R, dt);
     }
     for (WallData& w : m_walls) active += eval_wall(s, w, law, dt);
     m_active = active;
@@ -381,6 +422,87 @@ public:
   const ContactConfig& config() const noexcept { return m_cfg; }
 
 private:
+  // What the gather reads of a pair, in one record: its force on the first
+  // node [N] and its torque per unit branch length [N] (zero while open).
+  struct PairOut {
+    vec F = vec::Zero(), t = vec::Zero();
+  };
+
+  // Touching pairs waiting for evaluation, one lane each: the square roots
+  // and divisions of kLanes pairs overlap (and vectorise) instead of
+  // forming one long dependency chain per pair.
+  static constexpr int kLanes = 8;
+  struct Lanes {
+    T dx[kLanes], dy[kLanes], dz[kLanes], r2[kLanes];  // i - j [m] and its square [m^2]
+    index_t i[kLanes], j[kLanes];
+    std::size_t p[kLanes];
+    const pair_type* pc[kLanes];
+  };
+  // What the lanes read by node (i, j) or pair (p) index.
+  struct LaneSource {
+    const T *vx, *vy, *vz, *wx, *wy, *wz, *mass, *ftx, *fty, *ftz;
+  };
+
+  // Evaluates the queued pairs and stores their history and outputs. Every
+  // pair goes through the same kLanes-wide code (unused lanes repeat lane 0
+  // and are discarded; one out-of-line body, so no call site is compiled
+  // differently), so a pair's result depends neither on its lane nor on the
+  // thread count.
+  PDEM_NOINLINE void eval_lanes(Lanes& L, int n, const LaneSource& S, const Law& law, T R, T dt) {
+    for (int l = n; l < kLanes; ++l) {
+      L.p[l] = L.p[0];
+      L.i[l] = L.i[0];
+      L.j[l] = L.j[0];
+      L.pc[l] = L.pc[0];
+      L.dx[l] = L.dx[0];
+      L.dy[l] = L.dy[0];
+      L.dz[l] = L.dz[0];
+      L.r2[l] = L.r2[0];
+    }
+    T fx[kLanes], fy[kLanes], fz[kLanes];
+    T Fx[kLanes], Fy[kLanes], Fz[kLanes], tx[kLanes], ty[kLanes], tz[kLanes];
+    const T Rs = T(0.5) * R, D = T(2) * R;
+#pragma omp simd
+    for (int l = 0; l < kLanes; ++l) {
+      const T r = std::sqrt(L.r2[l]);
+      const T nx = L.dx[l] / r, ny = L.dy[l] / r, nz = L.dz[l] / r;  // from j to i
+      // v_i - v_j - R (omega_i + omega_j) x n: the contact points' relative velocity.
+      const std::size_t i = std::size_t(L.i[l]), j = std::size_t(L.j[l]), p = L.p[l];
+      const T wx = S.wx[i] + S.wx[j], wy = S.wy[i] + S.wy[j], wz = S.wz[i] + S.wz[j];
+      const T vx = (S.vx[i] - S.vx[j]) - R * (wy * nz - wz * ny), vy = (S.vy[i] - S.vy[j]) - R * (wz * nx - wx * nz),
+              vz = (S.vz[i] - S.vz[j]) - R * (wx * ny - wy * nx);
+      const T mi = S.mass[i], mj = S.mass[j], ms = mi * mj / (mi + mj);
+      fx[l] = S.ftx[p];
+      fy[l] = S.fty[p];
+      fz[l] = S.ftz[p];
+      if constexpr (requires { Law::force_xyz; }) {
+        Law::force_xyz(*L.pc[l], Rs, ms, D - r, nx, ny, nz, vx, vy, vz, dt, fx[l], fy[l], fz[l], Fx[l], Fy[l], Fz[l]);
+      } else {
+        vec ft(fx[l], fy[l], fz[l]);
+        const vec F = law.force(*L.pc[l], Rs, ms, D - r, vec(nx, ny, nz), vec(vx, vy, vz), dt, ft);
+        fx[l] = ft.x();
+        fy[l] = ft.y();
+        fz[l] = ft.z();
+        Fx[l] = F.x();
+        Fy[l] = F.y();
+        Fz[l] = F.z();
+      }
+      // Torque per unit branch length, -n x F, the same on i and j.
+      tx[l] = -(ny * Fz[l] - nz * Fy[l]);
+      ty[l] = -(nz * Fx[l] - nx * Fz[l]);
+      tz[l] = -(nx * Fy[l] - ny * Fx[l]);
+    }
+    // All lanes: a padded lane rewrites lane 0's pair with lane 0's bits.
+    for (int l = 0; l < kLanes; ++l) {
+      const std::size_t p = L.p[l];
+      m_pft.x[p] = fx[l];
+      m_pft.y[p] = fy[l];
+      m_pft.z[p] = fz[l];
+      m_pout[p].F = vec(Fx[l], Fy[l], Fz[l]);
+      m_pout[p].t = vec(tx[l], ty[l], tz[l]);
+    }
+  }
+
   struct WallData {
     Wall wall;
     Vec3d disp = Vec3d::Zero();      // displacement since t = 0 [m]
@@ -633,22 +755,26 @@ private:
     m_kji = std::move(kji);
     m_pft = std::move(ft);
     m_ptouch = std::move(touch);
-    m_pF.resize(np);
-    m_pt.resize(np);
-    // Per-candidate gather rows: entry 2p (+F, node i) or 2p+1 (-F, node j),
-    // in ascending pair order.
-    m_goff.assign(nc + 1, 0);
+    m_pbond.resize(np);
+    for (std::size_t p = 0; p < np; ++p) m_pbond[p] = (m_kij[p] >= 0 || m_kji[p] >= 0) ? 1 : 0;
+    m_pout.assign(np, PairOut{});  // zero while open: the gather adds open pairs as zeros
+    // Rows: the pairs (i, j) of candidate slot a (node i) are m_poff[a] ..
+    // m_poff[a + 1], ascending; the pairs (k, i), k < i, where i is the
+    // second node are listed in m_gj[m_gjoff[a] .. m_gjoff[a + 1]], ascending.
+    // In ascending pair order node i sees all of the latter, then the former.
+    m_poff.assign(nc + 1, 0);
+    m_gjoff.assign(nc + 1, 0);
     for (std::size_t p = 0; p < np; ++p) {
-      ++m_goff[std::size_t(m_slot[std::size_t(m_pi[p])]) + 1];
-      ++m_goff[std::size_t(m_slot[std::size_t(m_pj[p])]) + 1];
+      ++m_poff[std::size_t(m_slot[std::size_t(m_pi[p])]) + 1];
+      ++m_gjoff[std::size_t(m_slot[std::size_t(m_pj[p])]) + 1];
     }
-    for (std::size_t a = 0; a < nc; ++a) m_goff[a + 1] += m_goff[a];
-    m_gent.resize(2 * np);
-    std::vector<offset_t> fill(m_goff.begin(), m_goff.end() - 1);
-    for (std::size_t p = 0; p < np; ++p) {
-      m_gent[std::size_t(fill[std::size_t(m_slot[std::size_t(m_pi[p])])]++)] = std::int64_t(2 * p);
-      m_gent[std::size_t(fill[std::size_t(m_slot[std::size_t(m_pj[p])])]++)] = std::int64_t(2 * p + 1);
+    for (std::size_t a = 0; a < nc; ++a) {
+      m_poff[a + 1] += m_poff[a];
+      m_gjoff[a + 1] += m_gjoff[a];
     }
+    m_gj.resize(np);
+    std::vector<offset_t> fill(m_gjoff.begin(), m_gjoff.end() - 1);
+    for (std::size_t p = 0; p < np; ++p) m_gj[std::size_t(fill[std::size_t(m_slot[std::size_t(m_pj[p])])]++)] = offset_t(p);
   }
 
   static offset_t find_bond(const Families& fam, std::size_t i, index_t j) {
@@ -722,14 +848,18 @@ private:
 #pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
     for (std::size_t a = 0; a < nc; ++a) {
       const std::size_t i = std::size_t(m_cand[a]);
+      // An open pair's record is zero, and adding +-0 to a sum that starts
+      // at +0 changes no bit: no test of m_ptouch is needed.
       vec F = vec::Zero(), t = vec::Zero();
-      for (offset_t e = m_goff[a]; e < m_goff[a + 1]; ++e) {
-        const std::int64_t g = m_gent[std::size_t(e)];
-        const std::size_t p = std::size_t(g >> 1);
-        if (!m_ptouch[p]) continue;
-        if (g & 1) F -= get3(m_pF, p);
-        else F += get3(m_pF, p);
-        t += get3(m_pt, p);
+      for (offset_t e = m_gjoff[a]; e < m_gjoff[a + 1]; ++e) {
+        const PairOut& o = m_pout[std::size_t(m_gj[std::size_t(e)])];
+        F -= o.F;
+        t += o.t;
+      }
+      for (offset_t p = m_poff[a]; p < m_poff[a + 1]; ++p) {
+        const PairOut& o = m_pout[std::size_t(p)];
+        F += o.F;
+        t += o.t;
       }
       set3(m_fc, i, F);
       set3(m_tq, i, vec(R * t));
@@ -773,10 +903,13 @@ private:
   // node-node pairs
   std::vector<index_t> m_pi, m_pj;
   std::vector<offset_t> m_kij, m_kji;
-  Field3<T> m_pft, m_pF, m_pt;
-  std::vector<std::uint8_t> m_ptouch;  // 1 while the pair is a contact (m_pF, m_pt valid)
-  std::vector<offset_t> m_goff;
-  std::vector<std::int64_t> m_gent;
+  Field3<T> m_pft;
+  std::vector<std::uint8_t> m_ptouch;  // 1 while the pair is a contact (m_pout nonzero)
+  std::vector<std::uint8_t> m_pbond;   // 1 if the pair has a bond index (m_kij or m_kji >= 0)
+  std::vector<PairOut> m_pout;
+  std::vector<offset_t> m_poff;        // per candidate slot: its pairs as the first node
+  std::vector<offset_t> m_gjoff;       // per candidate slot: rows of m_gj
+  std::vector<offset_t> m_gj;          // pairs whose second node is the slot's node
   // per node
   Field3<T> m_fc, m_tq, m_omega;
   std::size_t m_active = 0;
