@@ -7,7 +7,8 @@
 #   bitwise   a run stopped by --stop-after-steps and resumed twice ends
 #             with the uninterrupted run's outputs, byte for byte: every CSV
 #             (the drivers' own and the Recorder's), PVD, VTU and section
-#             data file, and summary.json but for its timings and command.
+#             data file, and summary.json but for its timings, command and contact rebuild count
+#             (a cost figure; a resumed process counts its own).
 #   SIGTERM   a driver signalled while stepping finishes the step, writes a
 #             checkpoint and exits 143 saying how to resume; its outputs are
 #             valid up to that step; the resumed run ends bitwise as above.
@@ -61,7 +62,7 @@ bad = [f for f in files if not os.path.exists(os.path.join(got, f))
        or not filecmp.cmp(os.path.join(ref, f), os.path.join(got, f), shallow=False)]
 def summary(d):
     s = json.load(open(os.path.join(d, "summary.json")))
-    for k in ("wall_time_s", "cpu_time_s", "setup_time_s", "command"):
+    for k in ("wall_time_s", "cpu_time_s", "setup_time_s", "command", "contact_rebuilds"):
         s.pop(k, None)
     return s
 if summary(ref) != summary(got):

@@ -90,6 +90,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   cfg.gravity = Vec3d(0.0, 0.0, -9.81);
   cfg.dt = o.run.dt_given ? o.run.dt : 0.0;
   cfg.dt_safety = o.run.dt_safety;
+  cfg.contact.skin = o.run.skin;
   S s(st.scene, law, cfg);
   const int bottom = s.add_wall(Wall{.point = Vec3d(0.0, 0.0, st.lower_wall_z()),
                                      .normal = Vec3d(0.0, 0.0, 1.0),
@@ -269,6 +270,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     j.set("bonds", s.num_bonds());
     j.set("steps", s.step_count());
     j.set("steps_planned", n_steps);
+    j.set("contact_rebuilds", s.contact_rebuilds());  // of this process (a resumed run counts from the resume)
     j.set("simulated_time_s", s.time());
     j.set("wall_time_s", wall_time());
     j.set("setup_time_s", setup_s);

@@ -106,6 +106,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   cfg.gravity = Vec3d(0.0, 0.0, -9.81);
   cfg.dt = o.run.dt_given ? o.run.dt : 0.0;
   cfg.dt_safety = o.run.dt_safety;
+  cfg.contact.skin = o.run.skin;
   cfg.partial_volume = o.partial_volume;
   cfg.surface_correction = o.surface_correction;
   S s(dc.scene, law, cfg, {}, integ);
@@ -250,6 +251,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     summary.set("precrack_broken_bonds", precrack_broken);
     summary.set("steps", s.step_count());
     summary.set("steps_planned", n_steps);
+    summary.set("contact_rebuilds", s.contact_rebuilds());  // of this process (a resumed run counts from the resume)
     summary.set("simulated_time_s", s.time());
     summary.set("wall_time_s", wall_s);
     summary.set("setup_time_s", setup_s);

@@ -49,6 +49,8 @@ struct RunOptions {
   double rate = 0.0;            ///< wall speed [m/s]
   std::string precision = "double";
   int threads = 0;              ///< OpenMP threads; 0 = all
+  double skin = 1.0;            ///< contact Verlet skin as a fraction of h (ContactConfig::skin) [-]; 1.0: fewest
+                                ///< rebuilds after fracture (stack N = 16: 61 s CPU vs 71 s at 0.5), same results
   std::string out;              ///< output directory
   MaterialOptions mat;
   bool dt_given = false, dt_safety_given = false;
@@ -79,6 +81,10 @@ inline void add_common_options(Cli& cli, RunOptions& o, const std::string& rate_
   cli.choice("precision", o.precision, "floating-point type of the solver state", {"float", "double"});
   cli.integer("threads", o.threads, "OpenMP threads (0: all available)", [](int n) { return n >= 0; },
               "must be >= 0");
+  cli.number("contact-skin", o.skin,
+             "Verlet skin of the contact lists as a fraction of h: lists hold pairs closer than h (1 + skin) and "
+             "are rebuilt when a node has moved skin h / 2 (a cost knob: results do not depend on it)",
+             [](double v) { return v > 0.0 && v <= 2.0; }, "must lie in (0, 2]");
   cli.choice("out", o.out, "output directory (created if missing)", {});
   cli.number("E", o.mat.E, "Young's modulus [Pa]", positive, "must be > 0");
   cli.number("sigma-u", o.mat.sigma_u, "tensile strength of the bond law [Pa] (s1 = sigma_u / E)", positive,
@@ -166,6 +172,7 @@ inline Json parameters_json(const RunOptions& o, double h, double dt, double sta
   p.set("rate_m_per_s", o.rate);
   p.set("precision", o.precision);
   p.set("threads", threads);
+  p.set("contact_skin", o.skin);
   p.set("E_Pa", o.mat.E);
   p.set("sigma_u_Pa", o.mat.sigma_u);
   p.set("Gf_J_per_m2", o.mat.Gf);

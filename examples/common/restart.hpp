@@ -359,6 +359,7 @@ inline OptionValues common_option_values(const RunOptions& o) {
   v.insert(v.end(), {{"rate", format_number(o.rate)},
                      {"precision", o.precision},
                      {"threads", std::to_string(o.threads)},
+                     {"contact-skin", format_number(o.skin)},
                      {"E", format_number(o.mat.E)},
                      {"sigma-u", format_number(o.mat.sigma_u)},
                      {"Gf", format_number(o.mat.Gf)},
