@@ -259,13 +259,14 @@ public:
           const T r2 = dx * dx + dy * dy + dz * dz;
           const bool touch =
               r2 < d2max && r2 > T(0) && !(pbond[p] && (bonded(m_kij[p], i) || bonded(m_kji[p], j)));
-          if (!touch && ptouch[p]) {
-            set3(m_pft, p, vec::Zero());  // an open contact forgets its history
-            m_pout[p] = PairOut{};
+          if (!touch) {
+            if (ptouch[p]) {
+              ptouch[p] = 0;
+              set3(m_pft, p, vec::Zero());  // an open contact forgets its history
+            }
+            continue;
           }
-          ptouch[p] = touch ? 1 : 0;
-          // The lane is filled whether or not the pair touches and kept only
-          // if it does: no branch on the overlap test.
+          ptouch[p] = 1;
           const int l = n;
           L.p[l] = p;
           L.i[l] = index_t(i);
@@ -275,12 +276,11 @@ public:
           L.dy[l] = dy;
           L.dz[l] = dz;
           L.r2[l] = r2;
-          n += touch ? 1 : 0;
-          if (n == kLanes) {
+          if (++n == kLanes) {
             eval_lanes(L, n, src, law, R, dt);
             n = 0;
           }
-          active += touch ? 1 : 0;
+          ++active;
         }
       }
       if (n > 0) eval_lanes(L, n, src, law, R, dt);
@@ -422,8 +422,8 @@ public:
   const ContactConfig& config() const noexcept { return m_cfg; }
 
 private:
-  // What the gather reads of a pair, in one record: its force on the first
-  // node [N] and its torque per unit branch length [N] (zero while open).
+  // What the gather reads of a touching pair, in one record: its force on
+  // the first node [N] and its torque per unit branch length [N].
   struct PairOut {
     vec F = vec::Zero(), t = vec::Zero();
   };
@@ -757,7 +757,7 @@ private:
     m_ptouch = std::move(touch);
     m_pbond.resize(np);
     for (std::size_t p = 0; p < np; ++p) m_pbond[p] = (m_kij[p] >= 0 || m_kji[p] >= 0) ? 1 : 0;
-    m_pout.assign(np, PairOut{});  // zero while open: the gather adds open pairs as zeros
+    m_pout.resize(np);  // valid while the pair touches
     // Rows: the pairs (i, j) of candidate slot a (node i) are m_poff[a] ..
     // m_poff[a + 1], ascending; the pairs (k, i), k < i, where i is the
     // second node are listed in m_gj[m_gjoff[a] .. m_gjoff[a + 1]], ascending.
@@ -848,18 +848,19 @@ private:
 #pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
     for (std::size_t a = 0; a < nc; ++a) {
       const std::size_t i = std::size_t(m_cand[a]);
-      // An open pair's record is zero, and adding +-0 to a sum that starts
-      // at +0 changes no bit: no test of m_ptouch is needed.
+      // The touch flags (a byte per pair) spare the records of open pairs:
+      // most listed pairs of an intact PD body are open.
       vec F = vec::Zero(), t = vec::Zero();
       for (offset_t e = m_gjoff[a]; e < m_gjoff[a + 1]; ++e) {
-        const PairOut& o = m_pout[std::size_t(m_gj[std::size_t(e)])];
-        F -= o.F;
-        t += o.t;
+        const std::size_t p = std::size_t(m_gj[std::size_t(e)]);
+        if (!m_ptouch[p]) continue;
+        F -= m_pout[p].F;
+        t += m_pout[p].t;
       }
       for (offset_t p = m_poff[a]; p < m_poff[a + 1]; ++p) {
-        const PairOut& o = m_pout[std::size_t(p)];
-        F += o.F;
-        t += o.t;
+        if (!m_ptouch[std::size_t(p)]) continue;
+        F += m_pout[std::size_t(p)].F;
+        t += m_pout[std::size_t(p)].t;
       }
       set3(m_fc, i, F);
       set3(m_tq, i, vec(R * t));
@@ -904,7 +905,7 @@ private:
   std::vector<index_t> m_pi, m_pj;
   std::vector<offset_t> m_kij, m_kji;
   Field3<T> m_pft;
-  std::vector<std::uint8_t> m_ptouch;  // 1 while the pair is a contact (m_pout nonzero)
+  std::vector<std::uint8_t> m_ptouch;  // 1 while the pair is a contact (m_pout valid)
   std::vector<std::uint8_t> m_pbond;   // 1 if the pair has a bond index (m_kij or m_kji >= 0)
   std::vector<PairOut> m_pout;
   std::vector<offset_t> m_poff;        // per candidate slot: its pairs as the first node
