@@ -9,6 +9,7 @@
 #             (the drivers' own and the Recorder's), PVD, VTU and section
 #             data file, and summary.json but for its timings, command and contact rebuild count
 #             (a cost figure; a resumed process counts its own).
+#   ADR       the same stop and resume with --integrator adr.
 #   SIGTERM   a driver signalled while stepping finishes the step, writes a
 #             checkpoint and exits 143 saying how to resume; its outputs are
 #             valid up to that step; the resumed run ends bitwise as above.
@@ -126,6 +127,14 @@ grep -q "resuming .* from step 150" "$out/dc_stop2.log" || fail "the resumed run
 run 0 "$out/dc_stop3.log" "$dc" --resume "$out/dc_stop"
 same "$out/dc_ref" "$out/dc_stop"
 ok "dc_test stopped at steps 150 and 300 and resumed: outputs bitwise those of the uninterrupted run"
+
+# Adaptive dynamic relaxation keeps its own state (increments, previous
+# forces, damping): the checkpoint holds it, so this resumes bitwise too.
+run 0 "$out/adr_ref.log" "$dc" "${dc_opts[@]}" --integrator adr --out "$out/adr_ref"
+run 0 "$out/adr_stop1.log" "$dc" "${dc_opts[@]}" --integrator adr --out "$out/adr_stop" --stop-after-steps 150
+run 0 "$out/adr_stop2.log" "$dc" --resume "$out/adr_stop"
+same "$out/adr_ref" "$out/adr_stop"
+ok "dc_test --integrator adr stopped at step 150 and resumed: outputs bitwise those of the uninterrupted run"
 
 signal_run TERM '^\[ 10%\]' "$out/dc_term.log" "$dc" "${dc_opts[@]}" --out "$out/dc_term"
 [[ $rc -eq 143 ]] || { cat "$out/dc_term.log" >&2; fail "dc_test after SIGTERM exited $rc, expected 143"; }

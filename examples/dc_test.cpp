@@ -154,9 +154,6 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   Checkpointer ck("dc_test", o.restart, out, dc_option_values(o), argv[0]);
   ck.track_file(out / "stress_strain.csv");
   const Record resumed = ck.resuming() ? ck.resume(s) : Record();
-  if (ck.resuming() && o.integrator == "adr")
-    std::printf("dc_test: note: checkpoints do not hold the ADR integrator's state: the resumed relaxation restarts "
-                "and differs from an uninterrupted run\n");
 
   io::Recorder<S> rec(s, out, "dc", ck.resuming());
   rec.add_column("axial_strain", strain);

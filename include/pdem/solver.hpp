@@ -517,24 +517,31 @@ public:
 
   /// Checkpoint hook (pdem::io::save_checkpoint): the contact state, i.e.
   /// angular velocities, last contact forces and torques, walls and the
-  /// tangential history of every contact.
+  /// tangential history of every contact; then the integrator's own state
+  /// when it has one (Integ::save, e.g. AdaptiveDynamicRelaxation).
   template <class O>
-    requires(Contact::enabled)
+    requires(Contact::enabled || requires(const Integ& g, O& o) { g.save(o); })
   void save_extra(O& out) const {
-    m_contact.save(out);
+    if constexpr (Contact::enabled) m_contact.save(out);
+    if constexpr (requires { m_integ.save(out); }) m_integ.save(out);
   }
   /// Checkpoint hook (pdem::io::load_checkpoint), after the bond history has
   /// been restored: the intact-bond counts follow from it, then the contact
-  /// state is read and the lists rebuilt, so the run resumes bitwise.
+  /// state is read and the lists rebuilt, then the integrator's state, so
+  /// the run resumes bitwise.
   template <class I>
-    requires(Contact::enabled)
+    requires(Contact::enabled || requires(Integ& g, I& i) { g.load(i); })
   void load_extra(I& in) {
-    for (std::size_t i = 0; i < m_state.size(); ++i) {
-      index_t ni = 0;
-      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) ni += Law::is_broken(m_hist[std::size_t(k)]) ? 0 : 1;
-      m_intact[i] = ni;
+    if constexpr (Contact::enabled) {
+      for (std::size_t i = 0; i < m_state.size(); ++i) {
+        index_t ni = 0;
+        for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k)
+          ni += Law::is_broken(m_hist[std::size_t(k)]) ? 0 : 1;
+        m_intact[i] = ni;
+      }
+      m_contact.load(in, m_state, m_fam, m_intact);
     }
-    m_contact.load(in, m_state, m_fam, m_intact);
+    if constexpr (requires { m_integ.load(in); }) m_integ.load(in);
   }
 
   // --------------------------------------------------------------- access

@@ -131,3 +131,34 @@ TEST_CASE("checkpoint: a corrupt, truncated or foreign checkpoint is rejected wi
   }
   SUBCASE("missing file") { expect(scratch("does-not-exist.ckpt"), "cannot open"); }
 }
+
+TEST_CASE("checkpoint: an adaptive dynamic relaxation run resumes bitwise (the fictitious dynamics is saved)") {
+  using A = pdem::Solver<Law, pdem::NoContact, pdem::CellListSearch, pdem::AdaptiveDynamicRelaxation>;
+  const double h = 0.05 / 16;
+  const auto scene = bar_scene(h);
+  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h));
+  pdem::SolverConfig cfg;
+  cfg.dt = 1e-6;  // ADR: any dt; the wall increment per iteration is 0.5 m/s x dt
+  cfg.quiet = true;
+  A a(scene, law, cfg);
+  load_bar(a);
+  a.run(200);
+  REQUIRE(a.integrator().iterations() == 200);
+  const auto file = scratch("resume_adr.ckpt");
+  pdem::io::save_checkpoint(a, file);
+  a.run(300);
+  REQUIRE(a.integrator().damping() > 0.0);  // the relaxation's own state is not trivial
+
+  A b(scene, law, cfg);
+  load_bar(b);
+  pdem::io::load_checkpoint(b, file);
+  CHECK(b.integrator().iterations() == 200);
+  b.run(300);
+  CHECK(b.integrator().damping() == a.integrator().damping());
+  CHECK(b.integrator().residual() == a.integrator().residual());
+  for (int c = 0; c < 3; ++c) {
+    CHECK(same_bits(a.state().u[c], b.state().u[c]));
+    CHECK(same_bits(a.state().v[c], b.state().v[c]));
+  }
+  CHECK(a.bond_history() == b.bond_history());
+}

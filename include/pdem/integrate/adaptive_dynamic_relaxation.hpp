@@ -72,9 +72,8 @@ namespace pdem {
 /// Prescribed dofs (state.fix, v_fix) take their prescribed velocity and do
 /// not enter c_n. Gravity enters the force as m g. The integrator keeps its
 /// own state (increments, previous forces): restart() forgets it, e.g.
-/// after a load increment. Checkpoints do not save it (a resumed ADR run
-/// restarts the fictitious dynamics, which changes the iterates, not the
-/// converged solution).
+/// after a load increment. Checkpoints save it (save()/load(), called by
+/// pdem::Solver's checkpoint hooks), so a resumed run continues bitwise.
 struct AdaptiveDynamicRelaxation {
   static constexpr const char* name = "adaptive-dynamic-relaxation";
   /// The fictitious densities make the scheme stable for any solver dt.
@@ -184,6 +183,28 @@ struct AdaptiveDynamicRelaxation {
   /// Fictitious density lambda_ii of dof `a` (0, 1, 2 = x, y, z), for a
   /// fictitious step of 1 [N/m].
   const std::vector<double>& density(int a) const { return m_lambda[std::size_t(a)]; }
+
+  /// Checkpoint: the state of the fictitious dynamics (last increments,
+  /// previous forces, iteration count, damping, residual). The densities
+  /// are not saved: prepare() recomputes them from the model.
+  template <class O>
+  void save(O& out) const {
+    for (const auto& d : m_du) out.vec(d);
+    for (const auto& f : m_fprev) out.vec(f);
+    out.pod(std::int64_t(m_iterations));
+    out.pod(m_damping);
+    out.pod(m_residual);
+  }
+  /// Reads what save() wrote, for a prepared integrator of the same model.
+  template <class I>
+  void load(I& in) {
+    const std::size_t n = m_lambda[0].size();
+    for (auto& d : m_du) in.vec(d, n, "the ADR increments");
+    for (auto& f : m_fprev) in.vec(f, n, "the ADR previous forces");
+    m_iterations = (long long)in.template pod<std::int64_t>();
+    m_damping = in.template pod<double>();
+    m_residual = in.template pod<double>();
+  }
 
 private:
   void check_safety() const {
