@@ -51,8 +51,10 @@ namespace {
 using namespace pdem;
 using namespace pdem::examples;
 
-/// Default resolution: about 5 minutes on the 2-core development machine
-/// (docs/validation.md).
+/// Default resolution: 7 min 14 s on 1 thread of the shared 2-core
+/// development machine, 246 s of CPU (docs/validation.md). N = 24 took 27
+/// minutes before the contact speed-ups: the post-fracture contact phase,
+/// not the bonds, sets the cost of this scene.
 constexpr int default_resolution = 20;
 
 struct StackOptions {

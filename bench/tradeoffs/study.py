@@ -75,9 +75,9 @@ def grid():
     g = []
     # The reference: the finest resolution affordable here, at a rate the
     # rate sweep shows converged (see docs/tradeoffs.md).
-    g.append(run("ref", "ref", "reference: finest affordable", resolution=48))
-    # Resolution (the paper's is 64).
-    for n in (12, 16, 24, 32, 40):
+    g.append(run("ref", "ref", "reference: the paper's resolution", resolution=64))
+    # Resolution (the paper's is 64, the reference).
+    for n in (12, 16, 24, 32, 40, 48, 56):
         g.append(run(f"res{n}", "res", f"resolution {n}", resolution=n))
     # Loading rate, the paper's 0.001 m/s and faster, at two resolutions.
     for r in (0.001, 0.003, 0.03, 0.1):
@@ -441,7 +441,7 @@ set key off
 
 
 CURVE_PANELS = [  # title, run ids
-    ("resolution (0.01 m/s)", ["res12", "res16", "res24", "res32", "res40", "ref"]),
+    ("resolution (0.01 m/s)", ["res12", "res16", "res24", "res32", "res40", "res48", "res56", "ref"]),
     ("N = 24: loading rate, local damping, ADR", ["rate24_0.003", "res24", "rate24_0.03", "rate24_0.1",
                                                   "damp0.3_0.1", "adr_0.01", "adr_0.03"]),
 ]
