@@ -90,9 +90,11 @@ done
 # ----------------------------------------------------------------- runs ---
 # One thread: a 672-node disc gains nothing from two, and CI machines are
 # often shared (an OpenMP barrier on a contended core costs more than the
-# work). DC: at resolution 12 the peak is near 3.1 %, so run to 3.4 %.
+# work). DC: at resolution 12 and the default 0.01 m/s the peak is at
+# 3.24 % and the stress falls below half of it at 3.47 % (the "drop"
+# snapshot), so run to 4 %.
 t1=$SECONDS
-"$dc" --resolution 12 --strain-max 0.034 --threads 1 --out "$out/dc" | tee "$out/dc.log"
+"$dc" --resolution 12 --strain-max 0.04 --threads 1 --out "$out/dc" | tee "$out/dc.log"
 echo "examples: dc_test ran in $((SECONDS - t1)) s"
 # Stack: the first crack comes near 4 mm at resolution 12; run past the
 # first snapshot (10 mm).
