@@ -42,6 +42,16 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
+// The resumed run `b` holds the uninterrupted run `a`'s state, bit for bit.
+template <class Solver>
+void check_same_state(const Solver& a, const Solver& b) {
+  for (int c = 0; c < 3; ++c) {
+    CHECK(same_bits(a.state().u[c], b.state().u[c]));
+    CHECK(same_bits(a.state().v[c], b.state().v[c]));
+  }
+  CHECK(a.bond_history() == b.bond_history());
+}
+
 }  // namespace
 
 TEST_CASE("checkpoint: resumed run is bitwise identical to the uninterrupted run") {
@@ -63,11 +73,7 @@ TEST_CASE("checkpoint: resumed run is bitwise identical to the uninterrupted run
   b.run(400);
   CHECK(b.step_count() == a.step_count());
   CHECK(b.time() == a.time());
-  for (int c = 0; c < 3; ++c) {
-    CHECK(same_bits(a.state().u[c], b.state().u[c]));
-    CHECK(same_bits(a.state().v[c], b.state().v[c]));
-  }
-  CHECK(a.bond_history() == b.bond_history());
+  check_same_state(a, b);
 }
 
 TEST_CASE("checkpoint: a corrupt, truncated or foreign checkpoint is rejected with its reason") {
@@ -156,9 +162,5 @@ TEST_CASE("checkpoint: an adaptive dynamic relaxation run resumes bitwise (the f
   b.run(300);
   CHECK(b.integrator().damping() == a.integrator().damping());
   CHECK(b.integrator().residual() == a.integrator().residual());
-  for (int c = 0; c < 3; ++c) {
-    CHECK(same_bits(a.state().u[c], b.state().u[c]));
-    CHECK(same_bits(a.state().v[c], b.state().v[c]));
-  }
-  CHECK(a.bond_history() == b.bond_history());
+  check_same_state(a, b);
 }
