@@ -10,6 +10,7 @@
 //
 //   bench_bonds --benchmark_min_time=1 --benchmark_repetitions=3
 
+#include "bench_common.hpp"
 #include <pdem/pdem.hpp>
 
 #include <benchmark/benchmark.h>
@@ -49,13 +50,7 @@ pdem::BilinearSoftening<float> make_law(const pdem::Horizon& hz) {
   return pdem::BilinearSoftening<float>::from_material(4.5e6, 18e3, 12.0, hz);
 }
 
-void set_threads(int t) {
-#ifdef _OPENMP
-  omp_set_num_threads(t);
-#else
-  (void)t;
-#endif
-}
+using pdem_bench::set_threads;
 
 // One solver per law type, built once and shared by the 1- and 2-thread runs.
 template <class Law>

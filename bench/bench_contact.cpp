@@ -20,6 +20,7 @@
 //
 //   bench_contact --benchmark_min_time=2 --benchmark_repetitions=3
 
+#include "bench_common.hpp"
 #include <pdem/pdem.hpp>
 
 #include <benchmark/benchmark.h>
@@ -45,13 +46,7 @@ constexpr double kH = kD / 64.0;  // paper resolution [m]
 
 using Law = pdem::BilinearSoftening<double>;
 
-void set_threads(int t) {
-#ifdef _OPENMP
-  omp_set_num_threads(t);
-#else
-  (void)t;
-#endif
-}
+using pdem_bench::set_threads;
 
 pdem::Scene dc_scene() {
   pdem::Scene scene(kH);

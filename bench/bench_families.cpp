@@ -7,6 +7,7 @@
 //
 //   bench_families --benchmark_min_time=0.5
 
+#include "bench_common.hpp"
 #include <pdem/pdem.hpp>
 
 #include <benchmark/benchmark.h>
@@ -17,13 +18,7 @@
 
 namespace {
 
-void set_threads(int t) {
-#ifdef _OPENMP
-  omp_set_num_threads(t);
-#else
-  (void)t;
-#endif
-}
+using pdem_bench::set_threads;
 
 const pdem::Scene& dc_scene() {
   static const pdem::Scene scene = [] {

@@ -12,6 +12,7 @@
 //
 //   bench_scaling --benchmark_min_time=0.5
 
+#include "bench_common.hpp"
 #include <pdem/pdem.hpp>
 
 #include <benchmark/benchmark.h>
@@ -30,13 +31,7 @@ namespace {
 
 constexpr double kD = 0.05, kT = 0.025;
 
-void set_threads(int t) {
-#ifdef _OPENMP
-  omp_set_num_threads(t);
-#else
-  (void)t;
-#endif
-}
+using pdem_bench::set_threads;
 
 // A "VmRSS:" or "VmHWM:" line of /proc/self/status [MB]; 0 where unavailable.
 double status_mb(const char* key) {
