@@ -43,11 +43,11 @@ template <>
 pdem::Pmb<float> make_law(const pdem::Horizon& hz) { return pdem::Pmb<float>::from_material(4.5e6, 12.0, hz); }
 template <>
 pdem::BilinearSoftening<double> make_law(const pdem::Horizon& hz) {
-  return pdem::BilinearSoftening<double>::from_material(4.5e6, 18e3, 12.0, hz);
+  return pdem::BilinearSoftening<double>::from_material(4.5e6, 18e3, 12.0, hz, pdem::SofteningRule::paper);
 }
 template <>
 pdem::BilinearSoftening<float> make_law(const pdem::Horizon& hz) {
-  return pdem::BilinearSoftening<float>::from_material(4.5e6, 18e3, 12.0, hz);
+  return pdem::BilinearSoftening<float>::from_material(4.5e6, 18e3, 12.0, hz, pdem::SofteningRule::paper);
 }
 
 using pdem_bench::set_threads;

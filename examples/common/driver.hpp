@@ -39,6 +39,10 @@ struct MaterialOptions {
   /// value the paper's figures imply (c = 5.70e17 N/m^6 at h = D/64), or
   /// "lattice" (reproduces E on the cubic lattice, MODEL.md 2).
   std::string calibration = "continuum";
+  /// How Gf sets the breaking stretch sc (SofteningRule): "paper" (sc =
+  /// s0_PMB(Gf), the source paper's rule) or "energy-equivalent" (sc =
+  /// s0_PMB(Gf)^2 / s1, the bonds dissipate Gf).
+  std::string softening_rule = "paper";
 };
 
 /// Options every driver has.
@@ -102,6 +106,10 @@ inline void add_common_options(Cli& cli, RunOptions& o, const std::string& rate_
   cli.choice("calibration", o.mat.calibration,
              "micromodulus: continuum 12E/(pi delta^4) as the paper, or lattice (exact E on the cubic lattice)",
              {"continuum", "lattice"});
+  cli.choice("softening-rule", o.mat.softening_rule,
+             "how Gf sets the breaking stretch: paper = the source paper's sc = s0_PMB(Gf) (bonds dissipate "
+             "(s1/s0) Gf); energy-equivalent = sc = s0_PMB(Gf)^2 / s1 (bonds dissipate Gf)",
+             {"paper", "energy-equivalent"});
 }
 
 /// Checks option combinations the table cannot.
@@ -120,12 +128,17 @@ inline Material make_material(const MaterialOptions& m) {
   return mat;
 }
 
+/// The rule --softening-rule names.
+inline SofteningRule softening_rule(const MaterialOptions& m) {
+  return m.softening_rule == "energy-equivalent" ? SofteningRule::energy_equivalent : SofteningRule::paper;
+}
+
 /// The paper's bond law: bilinear softening from (E, sigma_u, Gf) with
-/// delta = 3h (MODEL.md 2.2).
+/// delta = 3h, under the rule of --softening-rule (docs/model.md).
 template <class T>
 BilinearSoftening<T> make_law(const MaterialOptions& m, double h) {
   const Horizon hz(h, 3.0);
-  return BilinearSoftening<T>::from_material(m.E, m.sigma_u, m.Gf, hz,
+  return BilinearSoftening<T>::from_material(m.E, m.sigma_u, m.Gf, hz, softening_rule(m),
                                              m.calibration == "lattice" ? Calibration::lattice
                                                                         : Calibration::continuum);
 }
@@ -182,6 +195,15 @@ inline Json parameters_json(const RunOptions& o, double h, double dt, double sta
   p.set("friction", o.mat.friction);
   p.set("wall_friction", o.mat.wall_friction);
   p.set("calibration", o.mat.calibration);
+  p.set("softening_rule", o.mat.softening_rule);
+  {
+    const auto law = make_law<double>(o.mat, h);
+    p.set("s1", double(law.s1));
+    p.set("sc", double(law.sc));
+    p.set("sc_over_s1", double(law.sc / law.s1));
+    p.set("micromodulus_N_per_m6", double(law.c));
+    p.set("bond_fracture_energy_J_per_m2", law.fracture_energy());
+  }
   p.set("gravity_m_per_s2", -9.81);
   return p;
 }

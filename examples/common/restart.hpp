@@ -368,7 +368,8 @@ inline OptionValues common_option_values(const RunOptions& o) {
                      {"restitution", format_number(o.mat.restitution)},
                      {"friction", format_number(o.mat.friction)},
                      {"wall-friction", format_number(o.mat.wall_friction)},
-                     {"calibration", o.mat.calibration}});
+                     {"calibration", o.mat.calibration},
+                     {"softening-rule", o.mat.softening_rule}});
   return v;
 }
 

@@ -1,4 +1,4 @@
-// Bilinear softening bond law (MODEL.md 2.2): the force-stretch envelope
+// Bilinear softening bond law (docs/model.md, "Bilinear softening"): the force-stretch envelope
 // against its closed form, secant unloading, irreversibility, intact
 // compression, breakage beyond sc, and the calibration from the paper's
 // material values.
@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 namespace {
 
@@ -139,25 +140,123 @@ TEST_CASE_TEMPLATE("BilinearSoftening: recoverable energy is the secant energy (
   CHECK(double(law.energy(T(-s), d)) == doctest::Approx(0.5 * c0 * s * s).epsilon(tol<T>()));
 }
 
-TEST_CASE("BilinearSoftening::from_material reproduces the paper's s1 = 0.004, c = 5.70e17, sc = 0.237") {
-  // Paper values (MODEL.md 2.2): E = 4.5 MPa, sigma_u = 18 kPa, Gf = 12 J/m^2,
-  // h = 7.8125e-4 m, m = 3, continuum micromodulus 12 E / (pi delta^4).
-  const pdem::Horizon hz(7.8125e-4, 3.0);
-  const auto law = pdem::BilinearSoftening<double>::from_material(4.5e6, 18e3, 12.0, hz, pdem::Calibration::continuum);
-  const double d = 3 * 7.8125e-4;
+namespace {
+
+// The paper's values (docs/model.md): E = 4.5 MPa, sigma_u = 18 kPa,
+// Gf = 12 J/m^2, h = 7.8125e-4 m, delta = 3 h, Poisson ratio 1/4 (K = E / (3
+// (1 - 2 nu)) = 3 MPa). Hand-computed:
+//   c  = 12 E / (pi delta^4)                 = 5.6963e17 N/m^6 (continuum)
+//   s1 = sigma_u / E                         = 0.004
+//   s0 = sqrt(5 Gf / (9 K delta))            = sqrt(60 / 63281.25) = 0.030792
+//   paper's rule:       sc = s0              = 0.030792, sc / s1 = 7.698
+//   energy-equivalent:  sc = s0^2 / s1       = 0.237037, sc / s1 = 59.26
+constexpr double E_p = 4.5e6, su_p = 18e3, Gf_p = 12.0, h_p = 7.8125e-4;
+const double d_p = 3 * h_p;
+const double s0_p = std::sqrt(60.0 / 63281.25);
+
+}  // namespace
+
+TEST_CASE("BilinearSoftening::from_material, paper's rule: s1 = 0.004, c = 5.70e17, sc = s0_PMB = 0.0308 at the "
+          "paper's h") {
+  const pdem::Horizon hz(h_p, 3.0);
+  const auto law =
+      pdem::BilinearSoftening<double>::from_material(E_p, su_p, Gf_p, hz, pdem::SofteningRule::paper,
+                                                     pdem::Calibration::continuum);
   CHECK(law.s1 == doctest::Approx(0.004).epsilon(1e-12));
-  CHECK(law.c == doctest::Approx(12 * 4.5e6 / (std::numbers::pi * d * d * d * d)).epsilon(1e-12));
-  CHECK(law.c == doctest::Approx(5.70e17).epsilon(1e-3));
-  CHECK(law.sc == doctest::Approx(0.237).epsilon(2e-3));
-  CHECK(law.horizon() == doctest::Approx(d));
-  // sc = s0_PMB^2 / s1 with s0_PMB the PMB critical stretch for G0 = Gf.
-  const auto pmb = pdem::Pmb<double>::from_material(4.5e6, 12.0, hz, pdem::Calibration::continuum);
-  CHECK(law.sc == doctest::Approx(pmb.s0 * pmb.s0 / law.s1).epsilon(1e-12));
-  MESSAGE("paper values: s1 = " << law.s1 << ", c = " << law.c << " N/m^6, sc = " << law.sc);
-  // The lattice calibration gives a c lower by the 5.6 % lattice excess and a
-  // correspondingly larger sc (same energy per broken bond).
-  const auto lat = pdem::BilinearSoftening<double>::from_material(4.5e6, 18e3, 12.0, hz, pdem::Calibration::lattice);
+  CHECK(law.c == doctest::Approx(12 * E_p / (std::numbers::pi * d_p * d_p * d_p * d_p)).epsilon(1e-12));
+  CHECK(law.c == doctest::Approx(5.6963e17).epsilon(1e-4));
+  CHECK(law.sc == doctest::Approx(s0_p).epsilon(1e-12));
+  CHECK(law.sc == doctest::Approx(0.030792).epsilon(1e-4));
+  CHECK(law.sc / law.s1 == doctest::Approx(7.698).epsilon(1e-3));
+  CHECK(law.horizon() == doctest::Approx(d_p));
+  // The PMB law of the same Gf has this very critical stretch.
+  const auto pmb = pdem::Pmb<double>::from_material(E_p, Gf_p, hz, pdem::Calibration::continuum);
+  CHECK(law.sc == doctest::Approx(pmb.s0).epsilon(1e-12));
+  // Dissipated per unit crack area: (s1 / s0) Gf = 1.5588 J/m^2.
+  CHECK(law.fracture_energy() == doctest::Approx(0.004 / s0_p * Gf_p).epsilon(1e-12));
+  CHECK(law.fracture_energy() == doctest::Approx(1.5588).epsilon(1e-4));
+  MESSAGE("paper's rule: s1 = " << law.s1 << ", sc = " << law.sc << ", sc/s1 = " << law.sc / law.s1
+                                << ", G = " << law.fracture_energy() << " J/m^2");
+}
+
+TEST_CASE("BilinearSoftening::from_material, energy-equivalent rule: sc = s0_PMB^2 / s1 = 0.237, the bonds "
+          "dissipate Gf") {
+  const pdem::Horizon hz(h_p, 3.0);
+  const auto law = pdem::BilinearSoftening<double>::from_material(
+      E_p, su_p, Gf_p, hz, pdem::SofteningRule::energy_equivalent, pdem::Calibration::continuum);
+  CHECK(law.s1 == doctest::Approx(0.004).epsilon(1e-12));
+  CHECK(law.c == doctest::Approx(5.6963e17).epsilon(1e-4));
+  CHECK(law.sc == doctest::Approx(s0_p * s0_p / 0.004).epsilon(1e-12));
+  CHECK(law.sc == doctest::Approx(0.237037).epsilon(1e-5));
+  CHECK(law.sc / law.s1 == doctest::Approx(59.26).epsilon(1e-3));
+  CHECK(law.fracture_energy() == doctest::Approx(Gf_p).epsilon(1e-12));
+  // The lattice calibration gives a c lower by the 5.6 % lattice excess and
+  // a correspondingly larger sc (same energy per broken bond).
+  const auto lat = pdem::BilinearSoftening<double>::from_material(E_p, su_p, Gf_p, hz,
+                                                                  pdem::SofteningRule::energy_equivalent,
+                                                                  pdem::Calibration::lattice);
   CHECK(lat.s1 == doctest::Approx(0.004));
   CHECK(law.c / lat.c == doctest::Approx(1.0564).epsilon(1e-3));
   CHECK(lat.c * lat.sc == doctest::Approx(law.c * law.sc).epsilon(1e-12));
+  // ... and under the paper's rule sc scales as 1 / sqrt(c).
+  const auto lat_p = pdem::BilinearSoftening<double>::from_material(E_p, su_p, Gf_p, hz, pdem::SofteningRule::paper,
+                                                                    pdem::Calibration::lattice);
+  CHECK(lat_p.sc == doctest::Approx(s0_p * std::sqrt(law.c / lat.c)).epsilon(1e-12));
+}
+
+TEST_CASE_TEMPLATE("BilinearSoftening::from_material: the work to break one bond is c s1 sc |xi| / 2 under both "
+                   "rules",
+                   T, float, double) {
+  const pdem::Horizon hz(h_p, 3.0);
+  for (auto rule : {pdem::SofteningRule::paper, pdem::SofteningRule::energy_equivalent}) {
+    CAPTURE(pdem::to_string(rule));
+    const auto law = pdem::BilinearSoftening<T>::from_material(E_p, su_p, Gf_p, hz, rule, pdem::Calibration::continuum);
+    const double xi = 2 * h_p;  // a bond of two spacings; the force is per unit volume^2, the work per V_i V_j
+    typename pdem::BilinearSoftening<T>::history_type d = law.intact_history();
+    const int n = 400000;
+    const double umax = 1.05 * double(law.sc) * xi;
+    double work = 0.0, fprev = 0.0, uprev = 0.0;
+    for (int k = 1; k <= n; ++k) {
+      const double u = umax * k / n;  // bond elongation [m]
+      const double f = double(law.update(T(u / xi), d));
+      work += 0.5 * (f + fprev) * (u - uprev);
+      fprev = f;
+      uprev = u;
+    }
+    CHECK(law.is_broken(d));
+    const double c = 12 * E_p / (std::numbers::pi * d_p * d_p * d_p * d_p);
+    const double sc = rule == pdem::SofteningRule::paper ? s0_p : s0_p * s0_p / 0.004;
+    CHECK(work == doctest::Approx(0.5 * c * 0.004 * sc * xi).epsilon(1e-3));
+  }
+}
+
+TEST_CASE("BilinearSoftening::from_material refuses sc <= s1 under either rule, naming Gf and the rule") {
+  const pdem::Horizon hz(h_p, 3.0);
+  // Paper's rule: s0 = 0.0308 at Gf = 12; sigma_u = 0.04 E puts s1 above it.
+  auto bad_paper = [&] {
+    (void)pdem::BilinearSoftening<double>::from_material(E_p, 0.04 * E_p, Gf_p, hz, pdem::SofteningRule::paper);
+  };
+  CHECK_THROWS_AS(bad_paper(), pdem::InvalidArgument);
+  try {
+    bad_paper();
+  } catch (const pdem::InvalidArgument& e) {
+    const std::string what = e.what();
+    CHECK(what.find("Gf") != std::string::npos);
+    CHECK(what.find("paper") != std::string::npos);
+    CHECK(what.find("sc") != std::string::npos);
+    CHECK(what.find("s1") != std::string::npos);
+  }
+  // Energy-equivalent: sc = s0^2 / s1 <= s1 exactly when s1 >= s0.
+  auto bad_eq = [&] {
+    (void)pdem::BilinearSoftening<double>::from_material(E_p, 0.04 * E_p, Gf_p, hz,
+                                                         pdem::SofteningRule::energy_equivalent);
+  };
+  CHECK_THROWS_AS(bad_eq(), pdem::InvalidArgument);
+  try {
+    bad_eq();
+  } catch (const pdem::InvalidArgument& e) {
+    CHECK(std::string(e.what()).find("energy-equivalent") != std::string::npos);
+  }
+  // Raw parameters keep their own check.
+  CHECK_THROWS_AS(pdem::BilinearSoftening<double>(1e17, 0.01, 0.01, 3e-3), pdem::InvalidArgument);
 }

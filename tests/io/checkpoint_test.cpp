@@ -57,7 +57,7 @@ void check_same_state(const Solver& a, const Solver& b) {
 TEST_CASE("checkpoint: resumed run is bitwise identical to the uninterrupted run") {
   const double h = 0.05 / 16;
   const auto scene = bar_scene(h);
-  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h));
+  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h), pdem::SofteningRule::paper);
   S a(scene, law);
   load_bar(a);
   a.run(300);
@@ -79,7 +79,7 @@ TEST_CASE("checkpoint: resumed run is bitwise identical to the uninterrupted run
 TEST_CASE("checkpoint: a corrupt, truncated or foreign checkpoint is rejected with its reason") {
   const double h = 0.05 / 12;
   const auto scene = bar_scene(h);
-  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h));
+  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h), pdem::SofteningRule::paper);
   S a(scene, law);
   a.run(10);
   const auto file = scratch("corrupt.ckpt");
@@ -122,7 +122,7 @@ TEST_CASE("checkpoint: a corrupt, truncated or foreign checkpoint is rejected wi
   }
   SUBCASE("another scene") {
     const auto other = bar_scene(0.05 / 13);
-    const auto law13 = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(0.05 / 13));
+    const auto law13 = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(0.05 / 13), pdem::SofteningRule::paper);
     S c(other, law13);
     const auto f13 = scratch("other.ckpt");
     pdem::io::save_checkpoint(c, f13);
@@ -130,7 +130,7 @@ TEST_CASE("checkpoint: a corrupt, truncated or foreign checkpoint is rejected wi
   }
   SUBCASE("another precision") {
     using F = pdem::Solver<pdem::BilinearSoftening<float>>;
-    F c(scene, pdem::BilinearSoftening<float>::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h)));
+    F c(scene, pdem::BilinearSoftening<float>::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h), pdem::SofteningRule::paper));
     const auto ff = scratch("float.ckpt");
     pdem::io::save_checkpoint(c, ff);
     expect(ff, "precision");
@@ -142,7 +142,7 @@ TEST_CASE("checkpoint: an adaptive dynamic relaxation run resumes bitwise (the f
   using A = pdem::Solver<Law, pdem::NoContact, pdem::CellListSearch, pdem::AdaptiveDynamicRelaxation>;
   const double h = 0.05 / 16;
   const auto scene = bar_scene(h);
-  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h));
+  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h), pdem::SofteningRule::paper);
   pdem::SolverConfig cfg;
   cfg.dt = 1e-6;  // ADR: any dt; the wall increment per iteration is 0.5 m/s x dt
   cfg.quiet = true;

@@ -133,6 +133,7 @@ TEST_CASE("DC pre-crack cuts exactly the bonds crossing the 15 mm segment (indep
     const auto dc = make_dc_scene(disc(n), pdem::Material{});
     const double h = dc.disc.h();
     const auto law = pdem::BilinearSoftening<double>::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h, 3.0),
+                                                                     pdem::SofteningRule::paper,
                                                                      pdem::Calibration::continuum);
     pdem::SolverConfig cfg;
     cfg.quiet = true;

@@ -106,7 +106,8 @@ TEST_CASE("families: KD-tree and cell list give the same families and pre-cracke
   s.add_body(pdem::Cylinder(Vec3d::Zero(), Vec3d::UnitY(), 0.5 * D, t), pdem::Material{});
   const Vec3d along = Vec3d(1, 0, 1).normalized() * 0.0075;  // half the crack length
   s.add_precrack(pdem::Polygon::rectangle(Vec3d::Zero(), along, Vec3d(0, 0.5 * t + h, 0)));
-  const auto law = pdem::BilinearSoftening<double>::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h));
+  const auto law = pdem::BilinearSoftening<double>::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h),
+                                                                     pdem::SofteningRule::paper);
   pdem::SolverConfig cfg;
   cfg.quiet = true;
   pdem::Solver<pdem::BilinearSoftening<double>, pdem::NoContact, pdem::CellListSearch> a(s, law, cfg);

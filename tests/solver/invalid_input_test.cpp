@@ -66,9 +66,9 @@ TEST_CASE("invalid moduli, stretches and fracture energies name the parameter") 
   rejects([&] { pdem::Pmb<double>(-1e17, 0.01, 3 * h); }, "Pmb.c");
   rejects([&] { pdem::Pmb<double>(1e17, 0.0, 3 * h); }, "Pmb.s0");
   rejects([&] { pdem::Pmb<float>(1e17, qnan, 3 * h); }, "Pmb.s0");
-  rejects([&] { pdem::BilinearSoftening<double>::from_material(-E, 18e3, 12.0, hz); }, "E (Young's modulus)");
-  rejects([&] { pdem::BilinearSoftening<double>::from_material(E, -18e3, 12.0, hz); }, "sigma_u");
-  rejects([&] { pdem::BilinearSoftening<double>::from_material(E, 18e3, 0.0, hz); }, "Gf");
+  rejects([&] { pdem::BilinearSoftening<double>::from_material(-E, 18e3, 12.0, hz, pdem::SofteningRule::paper); }, "E (Young's modulus)");
+  rejects([&] { pdem::BilinearSoftening<double>::from_material(E, -18e3, 12.0, hz, pdem::SofteningRule::paper); }, "sigma_u");
+  rejects([&] { pdem::BilinearSoftening<double>::from_material(E, 18e3, 0.0, hz, pdem::SofteningRule::paper); }, "Gf");
   rejects([&] { pdem::BilinearSoftening<double>(-1e17, 0.004, 0.2, 3 * h); }, "BilinearSoftening.c");
   rejects([&] { pdem::BilinearSoftening<double>(1e17, 0.0, 0.2, 3 * h); }, "BilinearSoftening.s1");
   rejects([&] { pdem::BilinearSoftening<double>(1e17, 0.004, 0.0, 3 * h); }, "BilinearSoftening.sc");
@@ -83,7 +83,7 @@ TEST_CASE("bilinear law: sc <= s1 is rejected, directly and when Gf is too small
   CHECK(w.find("s1") != std::string::npos);
   rejects([] { pdem::BilinearSoftening<double>(1e17, 0.01, 0.01, 3 * h); }, "BilinearSoftening.sc");
   // Gf so small that 10 Gf / (pi c s1 delta^5) < s1.
-  rejects([] { pdem::BilinearSoftening<double>::from_material(E, 18e3, 1e-6, pdem::Horizon(h)); }, "Gf");
+  rejects([] { pdem::BilinearSoftening<double>::from_material(E, 18e3, 1e-6, pdem::Horizon(h), pdem::SofteningRule::energy_equivalent); }, "Gf");
 }
 
 TEST_CASE("invalid time steps: not finite, negative, and above the stable limit with strict_dt (a warning without)") {

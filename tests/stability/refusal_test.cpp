@@ -97,7 +97,7 @@ TEST_CASE("refused up front with the reason: horizon below one spacing, dt above
       {"bilinear law with sc <= s1 (no softening branch)", "BilinearSoftening.sc", "greater than s1",
        [] { BilinearSoftening<double>(1e17, 0.01, 0.005, 3 * h); }},
       {"fracture energy too small for sigma_u and E", "Gf (fracture energy)", "sc <= s1",
-       [] { BilinearSoftening<double>::from_material(E, 18e3, 1e-6, Horizon(h)); }},
+       [] { BilinearSoftening<double>::from_material(E, 18e3, 1e-6, Horizon(h), SofteningRule::paper); }},
       {"E <= 0", "E (Young's modulus)", "> 0", [] { Pmb<double>::from_material(-E, 12.0, Horizon(h)); }},
       {"density <= 0 (no mass)", "Material.rho", "> 0",
        [] {

@@ -1,13 +1,30 @@
 #pragma once
 /// Bilinear softening bond law (Niazi et al. 2021, as used by the source
-/// paper), with irreversible damage and secant unloading (MODEL.md 2.2).
+/// paper), with irreversible damage and secant unloading (docs/model.md,
+/// "Bilinear softening").
 
 #include <pdem/bond/micromodulus.hpp>
 #include <pdem/concepts.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
 
 namespace pdem {
+
+/// How BilinearSoftening::from_material turns a fracture energy Gf into the
+/// breaking stretch sc (docs/model.md, "Bilinear softening").
+enum class SofteningRule {
+  /// The source paper's: sc = s0_PMB(Gf), the PMB model's own critical
+  /// stretch, and s1 = sigma_u / E added. Dissipates (s1 / s0) Gf.
+  paper,
+  /// sc = s0_PMB(Gf)^2 / s1: the bonds dissipate the full Gf.
+  energy_equivalent
+};
+
+/// "paper" or "energy-equivalent" (the drivers' --softening-rule values).
+inline std::string to_string(SofteningRule r) { return r == SofteningRule::paper ? "paper" : "energy-equivalent"; }
 
 /// Bilinear softening: linear up to s1, linear softening to zero force at
 /// sc, broken beyond. Each bond keeps its damage
@@ -36,20 +53,46 @@ struct BilinearSoftening {
                     "sc must be greater than s1");
   }
 
-  /// From Young's modulus E [Pa], the ultimate tensile strength sigma_u
-  /// [Pa] and the fracture energy Gf [J/m^2]: s1 = sigma_u / E and
-  /// sc = 10 Gf / (pi c s1 delta^5) (MODEL.md 2.2).
-  static BilinearSoftening from_material(double E, double sigma_u, double Gf, const Horizon& hz,
+  /// From Young's modulus E [Pa], the tensile strength sigma_u [Pa] and
+  /// the fracture energy Gf [J/m^2], under the named `rule` (docs/model.md,
+  /// "Bilinear softening"). Both rules take the micromodulus c from E
+  /// (`cal`), s1 = sigma_u / E, and the PMB critical stretch of Gf,
+  /// s0 = sqrt(10 Gf / (pi c delta^5)):
+  ///  - SofteningRule::paper: sc = s0. The PMB parameters stay, s1 is the one
+  ///    added parameter (the source paper's wording). The bonds dissipate
+  ///    G = pi c s1 sc delta^5 / 10 = (s1 / s0) Gf per unit crack area.
+  ///  - SofteningRule::energy_equivalent: sc = s0^2 / s1, so that the bonds
+  ///    dissipate G = Gf.
+  /// Throws pdem::InvalidArgument naming the parameter, its value and the
+  /// rule when the rule gives sc <= s1.
+  static BilinearSoftening from_material(double E, double sigma_u, double Gf, const Horizon& hz, SofteningRule rule,
                                          Calibration cal = Calibration::lattice) {
     detail::require_positive("sigma_u (tensile strength)", sigma_u);
     detail::require_positive("Gf (fracture energy)", Gf);
     const double c = micromodulus(E, hz, cal);
     const double d = hz.delta();
     const double s1 = sigma_u / E;
-    const double sc = 10.0 * Gf / (std::numbers::pi * c * s1 * d * d * d * d * d);
-    detail::require(sc > s1, "Gf (fracture energy)", Gf,
-                    "too small for sigma_u and E: it gives sc <= s1 (raise Gf or lower sigma_u)");
+    const double s0 = std::sqrt(10.0 * Gf / (std::numbers::pi * c * d * d * d * d * d));
+    const bool paper = rule == SofteningRule::paper;
+    const double sc = paper ? s0 : s0 * s0 / s1;
+    detail::require(sc > s1, "Gf (fracture energy)",
+                    detail::to_text(Gf) + " (rule " + to_string(rule) + ": sc = " + detail::to_text(sc) +
+                        ", s1 = sigma_u / E = " + detail::to_text(s1) + ")",
+                    paper ? "too small for sigma_u and E: the paper's rule sc = s0_PMB(Gf) gives sc <= s1 "
+                            "(raise Gf, lower sigma_u, or use SofteningRule::energy_equivalent)"
+                          : "too small for sigma_u and E: the energy-equivalent rule sc = s0_PMB(Gf)^2 / s1 gives "
+                            "sc <= s1 (raise Gf or lower sigma_u)");
     return BilinearSoftening(c, s1, sc, d);
+  }
+
+  /// Energy the bonds dissipate per unit area of a crack that breaks every
+  /// bond crossing it [J/m^2]: the continuum family integral of the work to
+  /// break one bond, c s1 sc |xi| / 2 (the area under the envelope per unit
+  /// reference length), G = pi c s1 sc delta^5 / 10. On the lattice the
+  /// crack-plane bonds alone hold about 0.9 G (tests/solver/fracture_energy_test.cpp).
+  double fracture_energy() const noexcept {
+    const double d = delta;
+    return std::numbers::pi * double(c) * double(s1) * double(sc) * d * d * d * d * d / 10.0;
   }
 
   static constexpr history_type intact_history() noexcept { return 0.0f; }
