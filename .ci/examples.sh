@@ -34,7 +34,8 @@
 # approach of the centres: +20 % in slope), plane stress vs strain (6 %),
 # the continuum micromodulus on the lattice (+5.6 %), the PD surface
 # softening and the discrete contact of a 12-node-wide disc. Measured:
-# 0.99 at resolution 12 (docs/validation.md has the other resolutions).
+# 0.94 at resolution 12, 0.003 m/s (docs/validation.md, "Initial slope", has the
+# other resolutions and the split of the wall travel).
 #
 # Environment: PDEM_EXAMPLES_BUILD (build dir, default build-examples),
 # PDEM_EXAMPLES_OUT (output dir, default <build>/smoke).
@@ -90,11 +91,13 @@ done
 # ----------------------------------------------------------------- runs ---
 # One thread: a 672-node disc gains nothing from two, and CI machines are
 # often shared (an OpenMP barrier on a contended core costs more than the
-# work). DC: at resolution 12 and the default 0.01 m/s the peak is at
-# 3.24 % and the stress falls below half of it at 3.47 % (the "drop"
-# snapshot), so run to 4 %.
+# work). DC, under the default (paper's) softening rule: at resolution 12
+# the peak is at 2.14 % and the stress is down to zero by 3 %, past the
+# paper's last snapshot strain (2.96 %), so run to 3 %. At 0.003 m/s, not
+# the default 0.01: the disc's first mode rings less (R^2 of the rising
+# branch 0.999 against 0.974), for 2.8 s of CPU.
 t1=$SECONDS
-"$dc" --resolution 12 --strain-max 0.04 --threads 1 --out "$out/dc" | tee "$out/dc.log"
+"$dc" --resolution 12 --strain-max 0.03 --rate 0.003 --threads 1 --out "$out/dc" | tee "$out/dc.log"
 echo "examples: dc_test ran in $((SECONDS - t1)) s"
 # Stack: the first crack comes near 4 mm at resolution 12; run past the
 # first snapshot (10 mm).

@@ -161,6 +161,27 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   rec.add_column("upper_wall_force_N", load);
   rec.add_column("lower_wall_force_N", load_lower);
   rec.add_column("contacts", [&] { return double(s.num_contacts()); });
+  // The wall displacement split into the disc's own shortening (the mean
+  // z-displacement of its lowest node row minus that of its highest, the
+  // rows the walls touch) and the compliance of the two wall contacts (node
+  // spheres on a plane, Hertz with the clay's E): docs/validation.md,
+  // "Initial slope".
+  const auto& X0 = std::as_const(s).state().X;
+  double zlo = 1e30, zhi = -1e30;
+  for (std::size_t i = 0; i < s.num_nodes(); ++i) {
+    zlo = std::min(zlo, double(X0.z[i]));
+    zhi = std::max(zhi, double(X0.z[i]));
+  }
+  const NodeSet bottom_row = s.select([&](const Vec3d& X) { return X.z() < zlo + 0.5 * h; });
+  const NodeSet top_row = s.select([&](const Vec3d& X) { return X.z() > zhi - 0.5 * h; });
+  auto mean_uz = [&](const NodeSet& ns) {
+    double sum = 0.0;
+    for (auto i : ns.nodes) sum += double(std::as_const(s).state().u.z[std::size_t(i)]);
+    return sum / double(ns.size());
+  };
+  auto disc_shortening = [&] { return mean_uz(bottom_row) - mean_uz(top_row); };
+  rec.add_column("disc_shortening_m", disc_shortening);
+  rec.add_column("wall_contact_compliance_m", [&] { return s.wall_displacement(lower) - disc_shortening(); });
   io::CsvSeries curve(out / "stress_strain.csv", {"axial_strain", "tensile_stress_Pa", "wall_force_N",
                                                    "broken_fraction", "kinetic_energy_J", "time_s",
                                                    "lower_wall_force_N"},

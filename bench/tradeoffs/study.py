@@ -55,12 +55,14 @@ BASE = {
     "surface-correction": "off",
     "integrator": "verlet",
     "damping": 0.0,
-    "strain-max": 0.045,  # the peak is near 3.3-3.6 % here; the drop ends near 4.2 %
+    "softening-rule": "paper",  # the drivers' default; --rule energy-equivalent runs the other
+    "strain-max": 0.032,  # paper's rule: the peak is near 2 %, the stress is down by 2.8 %; the paper's last
+                          # snapshot strain is 2.96 % (energy-equivalent rule: use 0.045)
     "threads": 1,         # on 2 shared cores, 2 OpenMP threads ran 8x slower than 1
 }
 
 # Option order on the command line and the CSV's knob columns.
-KNOBS = ["resolution", "rate", "dt-safety", "precision", "calibration", "partial-volume",
+KNOBS = ["resolution", "rate", "dt-safety", "precision", "calibration", "softening-rule", "partial-volume",
          "surface-correction", "integrator", "damping", "strain-max", "threads"]
 
 
@@ -85,6 +87,10 @@ def grid():
     for r in (0.003, 0.03, 0.1):
         g.append(run(f"rate24_{r:g}", "rate", f"rate {r:g} m/s", rate=r))
     g.append(run("rate24_0.001", "rate-slow", "rate 0.001 m/s (the paper's)", rate=0.001))
+    g.append(run("rate40_0.001", "rate-slow", "rate 0.001 m/s (the paper's) at N=40", resolution=40, rate=0.001,
+                 **{"strain-max": 0.03}))
+    g.append(run("rate48_0.001", "rate-slow", "rate 0.001 m/s (the paper's) at N=48", resolution=48, rate=0.001,
+                 **{"strain-max": 0.03}))
     # Time step as a fraction of the stable estimate (at N=16: 0.3 costs 2.7x
     # the base's CPU), and the largest one at N=24 as a check.
     for f in (0.3, 0.6, 0.9):
@@ -236,9 +242,12 @@ def analyse(out):
     k = max(range(len(sig)), key=lambda i: sig[i])
     peak, at = sig[k], eps[k]
     dropped = min(sig[k:]) < 0.8 * peak
-    # Secant slope of a least-squares line over 0.5-2.0 % axial strain.
-    xs = [e for e, s in zip(eps, sig) if 0.005 <= e <= 0.020]
-    ys = [s for e, s in zip(eps, sig) if 0.005 <= e <= 0.020]
+    # Initial slope: a least-squares line through the rising branch between
+    # 15 % and 50 % of the peak (as .ci/examples.sh; under the paper's rule
+    # the peak comes near 2 %, so a fixed strain window would take in the
+    # bend before it).
+    xs = [e for e, s in zip(eps[:k], sig[:k]) if 0.15 * peak <= s <= 0.5 * peak]
+    ys = [s for s in sig[:k] if 0.15 * peak <= s <= 0.5 * peak]
     slope = math.nan
     if len(xs) > 2:
         mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
@@ -277,6 +286,7 @@ def collect(args, specs):
             "id": id_, "group": meta["group"], "note": meta["note"],
             "resolution": summ["resolution"], "rate_m_per_s": p["rate_m_per_s"],
             "dt_safety": round(p["dt_safety"], 6), "precision": p["precision"], "calibration": p["calibration"],
+            "softening_rule": p.get("softening_rule", "energy-equivalent"),
             "partial_volume": p.get("partial_volume", False), "surface_correction": p.get("surface_correction", False),
             "integrator": p.get("integrator", "velocity-verlet"), "damping": p.get("damping", 0.0),
             "strain_max": p["strain_max"], "threads": p["threads"],
@@ -325,6 +335,7 @@ def write_csv(rows, path):
     if not rows:
         return
     cols = ["id", "group", "note", "resolution", "rate_m_per_s", "dt_safety", "precision", "calibration",
+            "softening_rule",
             "partial_volume", "surface_correction", "integrator", "damping", "strain_max", "threads", "nodes",
             "bonds", "steps", "dt_s", "peak_kPa", "peak_err_pct", "strain_at_peak_pct", "strain_err_pct",
             "has_peak", "slope_kPa_per_pct", "slope_err_pct", "noise_kPa", "base_id", "peak_vs_base_pct",
