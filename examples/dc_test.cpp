@@ -44,22 +44,25 @@ namespace {
 using namespace pdem;
 using namespace pdem::examples;
 
-/// The finest resolution that completes in about 5 minutes on the 2-core
-/// development machine at the default rate (measured: docs/validation.md).
-constexpr int default_resolution = 48;
+/// A resolution whose run finishes in about 10 minutes on the slowest
+/// 2-core machine measured (an Intel Skylake-SP at 2.0 GHz) and whose peak
+/// is within a few per cent of the paper's N = 64 under the paper's
+/// softening rule (docs/validation.md, docs/tradeoffs.md).
+constexpr int default_resolution = 40;
 /// The default wall speed [m/s]: 10 times the paper's 0.001 m/s. The
-/// trade-off study (docs/tradeoffs.md) measures what this costs: the peak
-/// stress and its strain change by less than 1 %, while the run is 10 times
-/// shorter, which buys the resolution (resolution error at N = 24: -20 %).
+/// trade-off study (docs/tradeoffs.md) measures what this costs against
+/// 0.001 m/s at the default resolution; the run is 10 times shorter.
 /// --rate 0.001 runs the paper's loading.
 constexpr double default_rate = 0.01;
 
 struct DcOptions {
   RunOptions run;
-  /// Stop at this axial strain [-]: past the paper's drop (which ends near
-  /// 3 %) and past the peak and the drop at the default resolution (peak at
-  /// 3.8 %, stress gone by 4.05 %, measured).
-  double strain_max = 0.042;
+  /// Stop at this axial strain [-]: past the paper's last snapshot strain
+  /// (2.96 %) and its drop (near 3 %), and past the peak and the drop at the
+  /// default resolution under the paper's rule (peak at 1.96 %, stress gone
+  /// by 2.16 %, measured). The energy-equivalent rule peaks later (3.8 %):
+  /// give it --strain-max 0.042.
+  double strain_max = 0.030;
   bool partial_volume = false;      ///< PA-HHB partial-volume bond weights (MODEL.md 4a)
   bool surface_correction = false;  ///< volume-method surface correction (MODEL.md 4a)
   std::string integrator = "verlet";  ///< verlet, or adr (adaptive dynamic relaxation, MODEL.md 4)

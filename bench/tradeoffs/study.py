@@ -87,10 +87,9 @@ def grid():
     for r in (0.003, 0.03, 0.1):
         g.append(run(f"rate24_{r:g}", "rate", f"rate {r:g} m/s", rate=r))
     g.append(run("rate24_0.001", "rate-slow", "rate 0.001 m/s (the paper's)", rate=0.001))
+    # At the default resolution; the stress is down to zero by 2.2 % (N = 40).
     g.append(run("rate40_0.001", "rate-slow", "rate 0.001 m/s (the paper's) at N=40", resolution=40, rate=0.001,
-                 **{"strain-max": 0.03}))
-    g.append(run("rate48_0.001", "rate-slow", "rate 0.001 m/s (the paper's) at N=48", resolution=48, rate=0.001,
-                 **{"strain-max": 0.03}))
+                 **{"strain-max": 0.025}))
     # Time step as a fraction of the stable estimate (at N=16: 0.3 costs 2.7x
     # the base's CPU), and the largest one at N=24 as a check.
     for f in (0.3, 0.6, 0.9):
