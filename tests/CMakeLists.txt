@@ -50,6 +50,11 @@ foreach(pdem_src IN LISTS pdem_test_sources)
   if(pdem_src MATCHES "^scenes/")
     target_include_directories(${pdem_name} PRIVATE "${PROJECT_SOURCE_DIR}/examples")
   endif()
+  # The bond-load variants differ only in vector code: compile their test as
+  # the benchmarks are, so that the vector loops are the ones it compares.
+  if(pdem_src STREQUAL "solver/bond_loads_test.cpp")
+    target_link_libraries(${pdem_name} PRIVATE pdem_native pdem_vector_math)
+  endif()
   # Tests run in build/tests/ and may write scratch files there.
   # OMP_WAIT_POLICY=PASSIVE: under `ctest -j2` two OpenMP tests share two
   # cores, and libgomp's default spin-waiting then makes each barrier cost a

@@ -7,6 +7,7 @@
 #include <pdem/contact/contact_engine.hpp>
 #include <pdem/contact/no_contact.hpp>
 #include <pdem/contact/wall.hpp>
+#include <pdem/detail/dispatch.hpp>
 #include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
@@ -19,10 +20,12 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <iostream>
 #include <limits>
 #include <span>
 #include <sstream>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -596,6 +599,18 @@ public:
            double(sizeof(offset_t) * m_fam.offsets.size() +
                   sizeof(T) * (m_stencil.l0.size() + m_stencil.il0.size())) / nb;
   }
+  /// How the lattice bond loop loads the neighbours' displacements and
+  /// volumes: "gather" (the vector loop's own loads) or "scalar" (scalar
+  /// loads into lane buffers); "none" before the first force evaluation
+  /// and for a point set off the lattice. Timed per solver and machine, or
+  /// forced by PDEM_BOND_LOADS (docs/performance.md).
+  const char* bond_loads() const noexcept {
+    switch (m_bond_loads) {
+      case BondLoads::gather: return "gather";
+      case BondLoads::scalar: return "scalar";
+      default: return "none";
+    }
+  }
 
 private:
   // ----------------------------------------------------------- set-up
@@ -766,12 +781,17 @@ private:
   // Bond weight V_j beta(|xi|) (2 V_bulk / (V_H,i + V_H,j)).
   template <bool PV, bool SC>
   T bond_weight(std::size_t i, index_t j, T l0) const {
-    T w = m_state.volume[std::size_t(j)];
+    return bond_weight<PV, SC>(m_state.volume[std::size_t(j)], m_family_volume[i], m_family_volume[std::size_t(j)], l0);
+  }
+  // The same from V_j, the family volumes V_H,i and V_H,j and |xi|.
+  template <bool PV, bool SC>
+  T bond_weight(T vj, T fvi, T fvj, T l0) const {
+    T w = vj;
     if constexpr (PV) {
       const T d = T(m_horizon.delta()), hh = T(m_h);
       w *= std::clamp((d + T(0.5) * hh - l0) / hh, T(0), T(1));
     }
-    if constexpr (SC) w *= T(2) * m_bulk_volume / (m_family_volume[i] + m_family_volume[std::size_t(j)]);
+    if constexpr (SC) w *= T(2) * m_bulk_volume / (fvi + fvj);
     return w;
   }
 
@@ -824,7 +844,51 @@ private:
   // figures.
   template <bool PV, bool SC>
   void bond_forces_lattice() {
-    const std::size_t n = m_state.size();
+    if (m_bond_loads == BondLoads::unset) choose_bond_loads<PV, SC>();
+    if (m_bond_loads == BondLoads::gather) bond_forces_lattice<PV, SC, true>(0, m_state.size(), true);
+    else bond_forces_lattice<PV, SC, false>(0, m_state.size(), true);
+  }
+
+  // The two lattice loops differ only in how they load u_j and V_j: the
+  // vector loop's own loads (AVX2/AVX-512 gathers where the compiler's
+  // tuning allows them) or scalar loads into lane buffers. Gathers are
+  // fast on some cores (Zen, Sapphire Rapids) and several times slower on
+  // others (Skylake to Ice Lake with the 2023 Gather Data Sampling
+  // microcode), which no compile-time flag can know. So each solver times
+  // both on a slice of its own rows once, before the first force
+  // evaluation, and keeps the faster; PDEM_BOND_LOADS=gather|scalar in the
+  // environment forces one. Both give bitwise the same forces (the same
+  // operations on the same lanes), so the choice never changes a result.
+  template <bool PV, bool SC>
+  void choose_bond_loads() {
+    const char* env = std::getenv("PDEM_BOND_LOADS");
+    const std::string forced = env ? env : "";
+    if (forced == "gather" || forced == "scalar") {
+      m_bond_loads = forced == "gather" ? BondLoads::gather : BondLoads::scalar;
+      return;
+    }
+    detail::require(forced.empty() || forced == "auto", "PDEM_BOND_LOADS", forced,
+                    "must be gather, scalar or auto (unset: auto)");
+    // About 1e6 bonds from the middle of the node range, serially, best of
+    // three alternating runs; the history of the slice is restored, so the
+    // trial leaves no trace.
+    const std::size_t n = m_state.size(), rows = std::min<std::size_t>(n, 8192), i0 = (n - rows) / 2;
+    const auto h0 = m_hist.begin() + std::ptrdiff_t(m_fam.offsets[i0]),
+               h1 = m_hist.begin() + std::ptrdiff_t(m_fam.offsets[i0 + rows]);
+    const std::vector<history_type> saved(h0, h1);
+    double best_g = std::numeric_limits<double>::infinity(), best_s = best_g;
+    for (int rep = 0; rep < 3; ++rep) {
+      best_g = std::min(best_g, detail::seconds([&] { bond_forces_lattice<PV, SC, true>(i0, i0 + rows, false); }));
+      best_s = std::min(best_s, detail::seconds([&] { bond_forces_lattice<PV, SC, false>(i0, i0 + rows, false); }));
+    }
+    std::copy(saved.begin(), saved.end(), h0);
+    m_bond_loads = best_s < 0.95 * best_g ? BondLoads::scalar : BondLoads::gather;
+  }
+
+  // Rows [i0, i1), in parallel when `parallel` and the range is large.
+  template <bool PV, bool SC, bool Gather>
+  void bond_forces_lattice(std::size_t i0, std::size_t i1, bool parallel) {
+    const std::size_t n = i1 - i0;
     const offset_t* __restrict off = m_fam.offsets.data();
     const index_t* __restrict nbr = m_fam.neighbors.data();
     const stencil_t* __restrict sid = m_sid.data();
@@ -836,47 +900,72 @@ private:
     const T* __restrict uy = m_state.u.y.data();
     const T* __restrict uz = m_state.u.z.data();
     const T* __restrict vol = m_state.volume.data();
+    const T* __restrict fvol = m_family_volume.data();
     const int* __restrict body = m_state.body.data();
     T* __restrict fx = m_state.f.x.data();
     T* __restrict fy = m_state.f.y.data();
     T* __restrict fz = m_state.f.z.data();
     index_t* __restrict intact = m_intact.data();
     const Law* laws = m_laws.data();
-#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for if (parallel && n > detail::omp_min_bond_nodes) schedule(static)
+    for (std::size_t i = i0; i < i1; ++i) {
       const Law law = laws[body[i]];
       const T uxi = ux[i], uyi = uy[i], uzi = uz[i];
       const offset_t k0 = off[i], k1 = off[i + 1];
-      // Adds bond k's force density times V_j to (ax, ay, az) and counts it
-      // in ni when intact.
-      auto bond = [&](offset_t k, T& ax, T& ay, T& az, index_t& ni) {
-        const index_t j = nbr[k];
+      const T fvi = SC ? fvol[i] : T(0);
+      // Adds bond k's force density times its weight to (ax, ay, az) and
+      // counts it in ni when intact, from u_j, V_j and V_H,j.
+      auto bond_with = [&](offset_t k, T uxj, T uyj, T uzj, T vj, T fvj, T& ax, T& ay, T& az, index_t& ni) {
         const LatticeBond b = lattice_offset(sid[k], hh);
-        const T dx = b.ex + (ux[j] - uxi), dy = b.ey + (uy[j] - uyi), dz = b.ez + (uz[j] - uzi);
+        const T dx = b.ex + (uxj - uxi), dy = b.ey + (uyj - uyi), dz = b.ez + (uzj - uzi);
         const T l = std::sqrt(dx * dx + dy * dy + dz * dz);
         const T fd = law.update(l * til0[b.n2] - T(1), hist[k]);
         T w;
-        if constexpr (PV || SC) w = bond_weight<PV, SC>(i, j, tl0[b.n2]);
-        else w = vol[j];
+        if constexpr (PV || SC) w = bond_weight<PV, SC>(vj, fvi, fvj, tl0[b.n2]);
+        else w = vj;
         const T c = fd * w / l;
         ax += c * dx;
         ay += c * dy;
         az += c * dz;
         ni += Law::is_broken(hist[k]) ? 0 : 1;
       };
+      auto bond = [&](offset_t k, T& ax, T& ay, T& az, index_t& ni) {
+        const index_t j = nbr[k];
+        bond_with(k, ux[j], uy[j], uz[j], vol[j], SC ? fvol[j] : T(0), ax, ay, az, ni);
+      };
       T ax = T(0), ay = T(0), az = T(0);
       index_t ni = 0;
 #if defined(__NO_MATH_ERRNO__)
       T lx[lanes] = {}, ly[lanes] = {}, lz[lanes] = {};
       index_t ln[lanes] = {};
+      // Bond k0 + 16 q + l goes to lane l in both variants.
       offset_t k = k0;
-      for (; k + lanes <= k1; k += lanes) {
+      if constexpr (Gather) {
+        for (; k + lanes <= k1; k += lanes) {
 #pragma omp simd
-        for (int l = 0; l < lanes; ++l) bond(k + l, lx[l], ly[l], lz[l], ln[l]);
+          for (int l = 0; l < lanes; ++l) bond(k + l, lx[l], ly[l], lz[l], ln[l]);
+        }
+        const int rest = int(k1 - k);
+#pragma omp simd
+        for (int l = 0; l < rest; ++l) bond(k + l, lx[l], ly[l], lz[l], ln[l]);
+      } else {
+        // Scalar loads of a chunk of bonds into lane buffers, then the
+        // same lane arithmetic from contiguous data. A whole chunk is
+        // loaded before its first batch is computed, so the stores have
+        // reached the cache when the vector loads read them back (no
+        // store-forwarding stall).
+        for (; k < k1; k += chunk) {
+          const int m = int(std::min<offset_t>(chunk, k1 - k));
+          alignas(64) T gx[chunk], gy[chunk], gz[chunk], gv[chunk], gf[chunk];
+          load_chunk<SC>(nbr + k, m, {ux, uy, uz, vol, fvol}, {gx, gy, gz, gv, gf});
+          for (int q = 0; q < m; q += lanes) {
+            const int w = std::min(lanes, m - q);
+#pragma omp simd
+            for (int l = 0; l < w; ++l)
+              bond_with(k + q + l, gx[q + l], gy[q + l], gz[q + l], gv[q + l], gf[q + l], lx[l], ly[l], lz[l], ln[l]);
+          }
+        }
       }
-      const int rest = int(k1 - k);
-#pragma omp simd
-      for (int l = 0; l < rest; ++l) bond(k + l, lx[l], ly[l], lz[l], ln[l]);
       for (int l = 0; l < lanes; ++l) {
         ax += lx[l];
         ay += ly[l];
@@ -890,6 +979,21 @@ private:
       fy[i] = ay * vol[i];
       fz[i] = az * vol[i];
       intact[i] = ni;
+    }
+  }
+
+  // Scalar loads of src[c][nbr[q]] into dst[c][q] for q < m (the last
+  // source, the family volumes, only with surface correction). Out of line
+  // (one call per 64 bonds), so that the vector loop after it is compiled
+  // as in the gather variant.
+  template <bool SC>
+  [[gnu::noinline]] static void load_chunk(const index_t* __restrict nbr, int m, std::array<const T*, 5> src,
+                                           std::array<T*, 5> dst) noexcept {
+    for (int q = 0; q < m; ++q) {
+      index_t j = nbr[q];
+      detail::opaque(j);
+      for (int c = 0; c < 4; ++c) dst[std::size_t(c)][q] = src[std::size_t(c)][j];
+      dst[4][q] = SC ? src[4][j] : T(0);
     }
   }
 
@@ -990,10 +1094,13 @@ private:
   static constexpr int stencil_bias = 15;  // offset components in [-15, 15], 5 bits each
   static constexpr int stencil_kmax = 15;
   static constexpr int lanes = 16;  // bond-loop accumulator lanes (one AVX-512 float vector)
+  static constexpr int chunk = 4 * lanes;  // bonds loaded ahead by the loop without gathers
   struct StencilTable {
     std::vector<T> l0, il0;
   };
   bool m_lattice = false;
+  enum class BondLoads { unset, gather, scalar };
+  BondLoads m_bond_loads = BondLoads::unset;  // choose_bond_loads()
   std::vector<stencil_t> m_sid;
   StencilTable m_stencil;
   std::vector<T> m_family_volume;
