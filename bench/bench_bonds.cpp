@@ -8,6 +8,15 @@
 // homogeneous stretch (1e-4), so no bond breaks and every iteration does the
 // same work.
 //
+// A yardstick built from the same flags runs in the same iterations: the
+// plainest CSR PMB loop on the same families and scalar type (positions
+// x = X + u, |xi| as a float per bond, a byte per bond for the broken flag,
+// no stencil, no lanes; ../shared/bench/naive_pmb_loop.cpp's loop).
+// "plain_updates/s" is its rate and "x_plain" pdem's rate over it, timed
+// alternately so that a change of the machine's load hits both. "gather"
+// is 1 when the solver's bond loop uses the vector loop's own loads, 0 when
+// it loads the neighbours one by one (Solver::bond_loads()).
+//
 //   bench_bonds --benchmark_min_time=1 --benchmark_repetitions=3
 
 #include "bench_common.hpp"
@@ -15,8 +24,11 @@
 
 #include <benchmark/benchmark.h>
 
-#include <map>
+#include <cmath>
+#include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 #include <typeinfo>
 
 #ifdef _OPENMP
@@ -67,18 +79,89 @@ pdem::Solver<Law>& dc_solver() {
   return *s;
 }
 
+// The plain CSR loop over a solver's families, in its scalar type T.
+template <class T>
+class PlainLoop {
+public:
+  template <class S>
+  explicit PlainLoop(const S& s)
+      : m_off(s.families().offsets), m_nbr(s.families().neighbors), m_broken(m_nbr.size(), 0) {
+    const auto& st = s.state();
+    const std::size_t n = st.size();
+    for (auto* a : {&m_x, &m_y, &m_z, &m_fx, &m_fy, &m_fz}) a->resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      m_x[i] = st.X.x[i] + st.u.x[i];
+      m_y[i] = st.X.y[i] + st.u.y[i];
+      m_z[i] = st.X.z[i] + st.u.z[i];
+    }
+    m_r0.resize(m_nbr.size());
+    for (std::size_t i = 0; i < n; ++i)
+      for (auto k = m_off[i]; k < m_off[i + 1]; ++k) {
+        const std::size_t j = m_nbr[std::size_t(k)];
+        const double dx = double(st.X.x[j]) - double(st.X.x[i]), dy = double(st.X.y[j]) - double(st.X.y[i]),
+                     dz = double(st.X.z[j]) - double(st.X.z[i]);
+        m_r0[std::size_t(k)] = float(std::sqrt(dx * dx + dy * dy + dz * dz));
+      }
+    m_cv = T(5.7e17) * st.volume[0];
+  }
+
+  void run() {
+    const std::size_t n = m_x.size();
+#pragma omp parallel for schedule(static)
+    for (std::size_t a = 0; a < n; ++a) {
+      T ax = 0, ay = 0, az = 0;
+      const T xa = m_x[a], ya = m_y[a], za = m_z[a];
+      for (auto q = m_off[a]; q < m_off[a + 1]; ++q) {
+        const std::size_t b = m_nbr[std::size_t(q)];
+        const T dx = m_x[b] - xa, dy = m_y[b] - ya, dz = m_z[b] - za;
+        const T r = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const T rr = m_r0[std::size_t(q)];
+        const T sfac = m_broken[std::size_t(q)] ? T(0) : m_cv * (r - rr) / (rr * r);
+        ax += sfac * dx;
+        ay += sfac * dy;
+        az += sfac * dz;
+      }
+      m_fx[a] = ax;
+      m_fy[a] = ay;
+      m_fz[a] = az;
+    }
+    benchmark::DoNotOptimize(m_fx.data());
+    benchmark::ClobberMemory();
+  }
+
+private:
+  std::vector<pdem::offset_t> m_off;
+  std::vector<pdem::index_t> m_nbr;
+  std::vector<std::uint8_t> m_broken;
+  std::vector<float> m_r0;
+  std::vector<T> m_x, m_y, m_z, m_fx, m_fy, m_fz;
+  T m_cv = 0;
+};
+
 template <class Law>
 void BM_BondForces(benchmark::State& state) {
+  using T = typename Law::scalar_type;
   set_threads(int(state.range(0)));
   auto& s = dc_solver<Law>();
-  s.compute_forces();  // warm the caches (and the threads)
+  s.compute_forces();  // warm the caches (and the threads); chooses the bond loads
+  PlainLoop<T> plain(s);
+  plain.run();
+  double pdem_seconds = 0.0, plain_seconds = 0.0;
   for (auto _ : state) {
-    s.compute_forces();
-    benchmark::DoNotOptimize(s.state().f.x.data());
-    benchmark::ClobberMemory();
+    pdem_seconds += pdem::detail::seconds([&] {
+      s.compute_forces();
+      benchmark::DoNotOptimize(s.state().f.x.data());
+      benchmark::ClobberMemory();
+    });
+    state.PauseTiming();
+    plain_seconds += pdem::detail::seconds([&] { plain.run(); });
+    state.ResumeTiming();
   }
   const double bonds = double(s.num_bonds());
   state.counters["bond_updates/s"] = benchmark::Counter(bonds * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["plain_updates/s"] = bonds * double(state.iterations()) / plain_seconds;
+  state.counters["x_plain"] = plain_seconds / pdem_seconds;  // pdem's rate over the plain loop's
+  state.counters["gather"] = std::string(s.bond_loads()) == "gather" ? 1.0 : 0.0;
   state.counters["bond_updates/s/thread"] =
       benchmark::Counter(bonds * double(state.iterations()) / double(state.range(0)), benchmark::Counter::kIsRate);
   state.counters["bytes/bond"] = s.bond_bytes_per_bond();
