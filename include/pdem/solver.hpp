@@ -500,6 +500,14 @@ public:
     if constexpr (Contact::enabled) return m_contact.angular_velocity();
     else { static Field3<T> none; return none; }
   }
+  /// How the contact pair kernel loads its inputs: "gather", "scalar", or
+  /// "none" (no contact law, or not chosen yet). Timed on the first
+  /// evaluation with enough contacts, or forced by PDEM_CONTACT_LOADS
+  /// (docs/performance.md).
+  const char* contact_loads() const noexcept {
+    if constexpr (Contact::enabled) return m_contact.loads();
+    else return "none";
+  }
   /// Detection statistics: candidate nodes, listed pairs, rebuilds so far.
   std::size_t num_contact_candidates() const noexcept {
     if constexpr (Contact::enabled) return m_contact.num_candidates();

@@ -5,6 +5,7 @@
 
 #include <pdem/concepts.hpp>
 #include <pdem/contact/wall.hpp>
+#include <pdem/detail/dispatch.hpp>
 #include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
@@ -15,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -34,6 +36,16 @@
 #define PDEM_NOINLINE [[gnu::noipa]]
 #else
 #define PDEM_NOINLINE
+#endif
+#endif
+
+/// Inlines a lambda into each of its call sites (a lane body used by two
+/// vector loops, which the inliner would otherwise leave out of line).
+#ifndef PDEM_INLINE_LAMBDA
+#if defined(__GNUC__)
+#define PDEM_INLINE_LAMBDA __attribute__((always_inline))
+#else
+#define PDEM_INLINE_LAMBDA
 #endif
 #endif
 
@@ -116,6 +128,7 @@ public:
   void init(const NodeState<T>& s, const std::vector<Body>& bodies, double h, int interior_bonds,
             const ContactConfig& cfg) {
     cfg.validate();
+    init_loads();
     m_cfg = cfg;
     m_h = h;
     m_R = 0.5 * h;
@@ -242,10 +255,23 @@ public:
     const int* cls = m_class.data();
     const std::uint8_t* pbond = m_pbond.data();
     std::uint8_t* ptouch = m_ptouch.data();
-#pragma omp parallel if (np > detail::omp_min_items) reduction(+ : active)
+    // Until the lane loads are chosen (choose_loads), batches alternate
+    // between the two variants and each is timed.
+    const bool trial = m_loads == Loads::unset;
+    const bool use_gather = m_loads == Loads::gather;
+    double t_gather = 0.0, t_scalar = 0.0;
+    long long trials = 0;
+#pragma omp parallel if (np > detail::omp_min_items) reduction(+ : active, t_gather, t_scalar, trials)
     {
       Lanes L;
       int n = 0;  // queued lanes (a local: no store-load chain through L)
+      auto eval = [&] {
+        if (!trial) return eval_lanes(L, n, src, law, R, dt, use_gather);
+        const bool g = (trials++ & 1) == 0;
+        // A batch takes 0.1-1 us; a longer one was preempted: not counted.
+        const double t = std::min(1e-5, detail::seconds([&] { eval_lanes(L, n, src, law, R, dt, g); }));
+        (g ? t_gather : t_scalar) += t;
+      };
 #pragma omp for schedule(static) nowait
       for (std::size_t a = 0; a < nc; ++a) {
         const std::size_t i = std::size_t(m_cand[a]);
@@ -277,14 +303,15 @@ public:
           L.dz[l] = dz;
           L.r2[l] = r2;
           if (++n == kLanes) {
-            eval_lanes(L, n, src, law, R, dt);
+            eval();
             n = 0;
           }
           ++active;
         }
       }
-      if (n > 0) eval_lanes(L, n, src, law, R, dt);
+      if (n > 0) eval_lanes(L, n, src, law, R, dt, trial || use_gather);
     }
+    if (trial) choose_loads(t_gather, t_scalar, trials);
     for (WallData& w : m_walls) active += eval_wall(s, w, law, dt);
     m_active = active;
     gather(s);
@@ -420,6 +447,11 @@ public:
   /// Rayleigh time of the node spheres [s].
   double rayleigh_dt() const noexcept { return m_dt_rayleigh; }
   const ContactConfig& config() const noexcept { return m_cfg; }
+  /// How the pair kernel loads its inputs: "gather", "scalar", or "none"
+  /// while not yet chosen (see Loads).
+  const char* loads() const noexcept {
+    return m_loads == Loads::gather ? "gather" : m_loads == Loads::scalar ? "scalar" : "none";
+  }
 
 private:
   // What the gather reads of a touching pair, in one record: its force on
@@ -443,12 +475,39 @@ private:
     const T *vx, *vy, *vz, *wx, *wy, *wz, *mass, *ftx, *fty, *ftz;
   };
 
+  // How eval_lanes loads the nodes' velocities, angular velocities and
+  // masses and the pairs' histories: the vector loop's own loads (gathers
+  // where the compiler's tuning allows them), or scalar loads into lane
+  // buffers. Gathers are fast on some cores and slow on others, so the
+  // first 1024 batches of 8 pairs alternate between the two (which give
+  // bitwise the same results), each timed, and the faster is kept;
+  // PDEM_CONTACT_LOADS=gather|scalar in the environment forces one.
+  enum class Loads { unset, gather, scalar };
+  Loads m_loads = Loads::unset;
+
+  void init_loads() {
+    const char* env = std::getenv("PDEM_CONTACT_LOADS");
+    const std::string forced = env ? env : "";
+    detail::require(forced.empty() || forced == "auto" || forced == "gather" || forced == "scalar",
+                    "PDEM_CONTACT_LOADS", forced, "must be gather, scalar or auto (unset: auto)");
+    m_loads = forced == "gather" ? Loads::gather : forced == "scalar" ? Loads::scalar : Loads::unset;
+  }
+  double m_trial_gather = 0.0, m_trial_scalar = 0.0;  // seconds so far
+  long long m_trials = 0;                              // batches so far
+  void choose_loads(double t_gather, double t_scalar, long long trials) {
+    m_trial_gather += t_gather;
+    m_trial_scalar += t_scalar;
+    m_trials += trials;
+    if (m_trials < 1024) return;  // too few contacts yet to tell
+    m_loads = m_trial_scalar < 0.95 * m_trial_gather ? Loads::scalar : Loads::gather;
+  }
+
   // Evaluates the queued pairs and stores their history and outputs. Every
   // pair goes through the same kLanes-wide code (unused lanes repeat lane 0
   // and are discarded; one out-of-line body, so no call site is compiled
   // differently), so a pair's result depends neither on its lane nor on the
   // thread count.
-  PDEM_NOINLINE void eval_lanes(Lanes& L, int n, const LaneSource& S, const Law& law, T R, T dt) {
+  PDEM_NOINLINE void eval_lanes(Lanes& L, int n, const LaneSource& S, const Law& law, T R, T dt, bool gather) {
     for (int l = n; l < kLanes; ++l) {
       L.p[l] = L.p[0];
       L.i[l] = L.i[0];
@@ -462,19 +521,21 @@ private:
     T fx[kLanes], fy[kLanes], fz[kLanes];
     T Fx[kLanes], Fy[kLanes], Fz[kLanes], tx[kLanes], ty[kLanes], tz[kLanes];
     const T Rs = T(0.5) * R, D = T(2) * R;
-#pragma omp simd
-    for (int l = 0; l < kLanes; ++l) {
+    // Lane l from the velocities, angular velocities and masses of i and j
+    // and the pair's tangential history: the same arithmetic whichever way
+    // these were loaded.
+    auto lane = [&](int l, T vix, T viy, T viz, T vjx, T vjy, T vjz, T wix, T wiy, T wiz, T wjx, T wjy, T wjz, T mi,
+                    T mj, T ftx, T fty, T ftz) PDEM_INLINE_LAMBDA {
       const T r = std::sqrt(L.r2[l]);
       const T nx = L.dx[l] / r, ny = L.dy[l] / r, nz = L.dz[l] / r;  // from j to i
       // v_i - v_j - R (omega_i + omega_j) x n: the contact points' relative velocity.
-      const std::size_t i = std::size_t(L.i[l]), j = std::size_t(L.j[l]), p = L.p[l];
-      const T wx = S.wx[i] + S.wx[j], wy = S.wy[i] + S.wy[j], wz = S.wz[i] + S.wz[j];
-      const T vx = (S.vx[i] - S.vx[j]) - R * (wy * nz - wz * ny), vy = (S.vy[i] - S.vy[j]) - R * (wz * nx - wx * nz),
-              vz = (S.vz[i] - S.vz[j]) - R * (wx * ny - wy * nx);
-      const T mi = S.mass[i], mj = S.mass[j], ms = mi * mj / (mi + mj);
-      fx[l] = S.ftx[p];
-      fy[l] = S.fty[p];
-      fz[l] = S.ftz[p];
+      const T wx = wix + wjx, wy = wiy + wjy, wz = wiz + wjz;
+      const T vx = (vix - vjx) - R * (wy * nz - wz * ny), vy = (viy - vjy) - R * (wz * nx - wx * nz),
+              vz = (viz - vjz) - R * (wx * ny - wy * nx);
+      const T ms = mi * mj / (mi + mj);
+      fx[l] = ftx;
+      fy[l] = fty;
+      fz[l] = ftz;
       if constexpr (requires { Law::force_xyz; }) {
         Law::force_xyz(*L.pc[l], Rs, ms, D - r, nx, ny, nz, vx, vy, vz, dt, fx[l], fy[l], fz[l], Fx[l], Fy[l], Fz[l]);
       } else {
@@ -491,6 +552,32 @@ private:
       tx[l] = -(ny * Fz[l] - nz * Fy[l]);
       ty[l] = -(nz * Fx[l] - nx * Fz[l]);
       tz[l] = -(nx * Fy[l] - ny * Fx[l]);
+    };
+    if (gather) {
+      // The vector loop's own loads (gathers where the tuning allows them).
+#pragma omp simd
+      for (int l = 0; l < kLanes; ++l) {
+        const std::size_t i = std::size_t(L.i[l]), j = std::size_t(L.j[l]), p = L.p[l];
+        lane(l, S.vx[i], S.vy[i], S.vz[i], S.vx[j], S.vy[j], S.vz[j], S.wx[i], S.wy[i], S.wz[i], S.wx[j], S.wy[j],
+             S.wz[j], S.mass[i], S.mass[j], S.ftx[p], S.fty[p], S.ftz[p]);
+      }
+    } else {
+      // Scalar loads into lane buffers first (detail::opaque: never a
+      // gather), then the same vector arithmetic on contiguous data.
+      T q[17][kLanes];
+      for (int l = 0; l < kLanes; ++l) {
+        std::size_t i = std::size_t(L.i[l]), j = std::size_t(L.j[l]), p = L.p[l];
+        detail::opaque(i);
+        detail::opaque(j);
+        detail::opaque(p);
+        const T* src[17] = {S.vx + i, S.vy + i, S.vz + i, S.vx + j, S.vy + j, S.vz + j, S.wx + i, S.wy + i, S.wz + i,
+                            S.wx + j, S.wy + j, S.wz + j, S.mass + i, S.mass + j, S.ftx + p, S.fty + p, S.ftz + p};
+        for (int c = 0; c < 17; ++c) q[c][l] = *src[c];
+      }
+#pragma omp simd
+      for (int l = 0; l < kLanes; ++l)
+        lane(l, q[0][l], q[1][l], q[2][l], q[3][l], q[4][l], q[5][l], q[6][l], q[7][l], q[8][l], q[9][l], q[10][l],
+             q[11][l], q[12][l], q[13][l], q[14][l], q[15][l], q[16][l]);
     }
     // All lanes: a padded lane rewrites lane 0's pair with lane 0's bits.
     for (int l = 0; l < kLanes; ++l) {

@@ -1,11 +1,12 @@
-// The lattice bond loop has two variants that differ only in how they load
-// the neighbours' displacements and volumes (Solver::bond_loads(): the
-// vector loop's gathers, or scalar loads into lane buffers); each solver
-// times both and keeps the faster, PDEM_BOND_LOADS forces one. The oracle:
-// the same operations on the same lanes, so both variants must give bitwise
-// the same states, for every law, scalar type, bond weighting and thread
-// count. Built with -fno-math-errno (and -march=native under PDEM_NATIVE),
-// as the benchmarks are, so that the vector loops are the ones compared.
+// The lattice bond loop and the contact pair kernel each have two variants
+// that differ only in how they load their inputs (Solver::bond_loads(),
+// Solver::contact_loads(): the vector loop's gathers, or scalar loads into
+// lane buffers); each solver times both and keeps the faster,
+// PDEM_BOND_LOADS and PDEM_CONTACT_LOADS force one. The oracle: the same
+// operations on the same lanes, so both variants must give bitwise the same
+// states, for every law, scalar type, bond weighting and thread count.
+// Built with -fno-math-errno (and -march=native under PDEM_NATIVE), as the
+// benchmarks are, so that the vector loops are the ones compared.
 #include <pdem/pdem.hpp>
 
 #include <doctest/doctest.h>
@@ -13,6 +14,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -21,20 +23,21 @@ namespace {
 using pdem::Vec3d;
 constexpr double E = 4.5e6, h = 1e-3;
 
-// Sets PDEM_BOND_LOADS for one scope.
-struct BondLoads {
-  explicit BondLoads(const char* v) { set(v); }
-  ~BondLoads() { set(nullptr); }
-  BondLoads(const BondLoads&) = delete;
-  BondLoads& operator=(const BondLoads&) = delete;
-  static void set(const char* v) {
+// Sets an environment variable for one scope.
+struct Env {
+  Env(const char* name, const char* v) : m_name(name) { set(v); }
+  ~Env() { set(nullptr); }
+  Env(const Env&) = delete;
+  Env& operator=(const Env&) = delete;
+  void set(const char* v) const {
 #if defined(_WIN32)
-    _putenv_s("PDEM_BOND_LOADS", v ? v : "");
+    _putenv_s(m_name, v ? v : "");
 #else
-    if (v) setenv("PDEM_BOND_LOADS", v, 1);
-    else unsetenv("PDEM_BOND_LOADS");
+    if (v) setenv(m_name, v, 1);
+    else unsetenv(m_name);
 #endif
   }
+  const char* m_name;
 };
 
 // A bar 16 x 8 x 8 h cut half-way through from one side, pulled apart at
@@ -73,7 +76,7 @@ struct Result {
 
 template <class Law>
 Result<Law> run(const char* loads, bool weighted, int threads) {
-  const BondLoads env(loads);
+  const Env env("PDEM_BOND_LOADS", loads);
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
   const pdem::Scene scene = notched_bar();
@@ -138,11 +141,101 @@ TEST_CASE_TEMPLATE("bond loads: gather and scalar loads give bitwise the same st
 }
 
 TEST_CASE("bond loads: an unknown PDEM_BOND_LOADS is refused, naming the variable") {
-  const BondLoads env("fast");
+  const Env env("PDEM_BOND_LOADS", "fast");
   const pdem::Scene scene = notched_bar();
   const pdem::Horizon hz(h);
   pdem::SolverConfig cfg;
   cfg.quiet = true;
   CHECK_THROWS_WITH_AS((pdem::Solver<pdem::Pmb<double>>(scene, make_law<pdem::Pmb<double>>(hz), cfg)),
                        doctest::Contains("PDEM_BOND_LOADS = fast"), pdem::InvalidArgument);
+}
+
+namespace {
+
+// A cube of 12^3 free spheres (every bond broken) with random velocities on
+// a frictional floor, under gravity: about 2800 contacts, sliding and
+// rolling, for 80 steps (enough batches for the timed choice).
+template <class T>
+struct Packing {
+  std::vector<T> ux, vx, fx, fy, fz, wz;
+  std::string loads;
+  std::size_t contacts = 0;
+};
+
+template <class T>
+Packing<T> run_packing(const char* loads, int threads) {
+  const Env env("PDEM_CONTACT_LOADS", loads);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  const int n = 12;
+  pdem::Scene scene(h);
+  pdem::Material m;
+  m.E = 1e7;
+  m.rho = 2000.0;
+  m.restitution = 0.5;
+  m.friction = 0.4;
+  scene.add_body(pdem::Box(Vec3d::Zero(), Vec3d::Constant(n * h)), m, "packing");
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  cfg.gravity = {0, 0, -9.81};
+  using Law = pdem::Pmb<T>;
+  pdem::Solver<Law, pdem::HertzMindlin<T>> s(scene, Law::from_material(1e7, 1e9, pdem::Horizon(h)), cfg);
+  for (auto& d : s.bond_history()) d = Law::broken_history();
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  for (std::size_t i = 0; i < s.num_nodes(); ++i) s.state().v.set(i, Vec3d(u(rng), u(rng), u(rng)));
+  s.add_wall({.point = {0, 0, 0}, .normal = {0, 0, 1}, .friction = 0.3, .name = "floor"});
+  s.set_time_step(0.5 * s.stable_dt());
+  s.run(80);
+  Packing<T> r;
+  r.ux = s.state().u.x;
+  r.vx = s.state().v.x;
+  r.fx = s.state().f.x;
+  r.fy = s.state().f.y;
+  r.fz = s.state().f.z;
+  r.wz = s.angular_velocity().z;
+  r.loads = s.contact_loads();
+  r.contacts = s.num_contacts();
+  omp_set_num_threads(saved);
+  return r;
+}
+
+template <class T>
+void check_same(const Packing<T>& a, const Packing<T>& b) {
+  CHECK(same_bits(a.ux, b.ux));
+  CHECK(same_bits(a.vx, b.vx));
+  CHECK(same_bits(a.fx, b.fx));
+  CHECK(same_bits(a.fy, b.fy));
+  CHECK(same_bits(a.fz, b.fz));
+  CHECK(same_bits(a.wz, b.wz));
+}
+
+}  // namespace
+
+TEST_CASE_TEMPLATE("contact loads: gather and scalar loads give bitwise the same DEM packing (same operations on the "
+                   "same lanes)",
+                   T, float, double) {
+  const auto g = run_packing<T>("gather", 1);
+  const auto s = run_packing<T>("scalar", 1);
+  const auto s2 = run_packing<T>("scalar", 2);
+  const auto a = run_packing<T>(nullptr, 2);
+  MESSAGE(g.contacts << " contacts; auto chose " << a.loads);
+  CHECK(g.contacts > 2000);
+  CHECK(g.loads == "gather");
+  CHECK(s.loads == "scalar");
+  CHECK((a.loads == "gather" || a.loads == "scalar"));
+  check_same(g, s);
+  check_same(s, s2);
+  check_same(g, a);
+}
+
+TEST_CASE("contact loads: an unknown PDEM_CONTACT_LOADS is refused, naming the variable") {
+  const Env env("PDEM_CONTACT_LOADS", "fast");
+  pdem::Scene scene(h);
+  scene.add_body(pdem::Box(Vec3d::Zero(), Vec3d::Constant(4 * h)), pdem::Material{}, "block");
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  using S = pdem::Solver<pdem::Pmb<double>, pdem::HertzMindlin<double>>;
+  CHECK_THROWS_WITH_AS(S(scene, pdem::Pmb<double>::from_material(1e7, 1e9, pdem::Horizon(h)), cfg),
+                       doctest::Contains("PDEM_CONTACT_LOADS = fast"), pdem::InvalidArgument);
 }
