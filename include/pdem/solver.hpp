@@ -922,14 +922,15 @@ private:
       const offset_t k0 = off[i], k1 = off[i + 1];
       const T fvi = SC ? fvol[i] : T(0);
       // Adds bond k's force density times its weight to (ax, ay, az) and
-      // counts it in ni when intact, from u_j, V_j and V_H,j.
-      auto bond_with = [&](offset_t k, T uxj, T uyj, T uzj, T vj, T fvj, T& ax, T& ay, T& az, index_t& ni) {
+      // counts it in ni when intact, from u_j, V_j, V_H,j, 1/|xi| and |xi|.
+      auto bond_with = [&](offset_t k, T uxj, T uyj, T uzj, T vj, T fvj, T il0, T l0, T& ax, T& ay, T& az,
+                           index_t& ni) {
         const LatticeBond b = lattice_offset(sid[k], hh);
         const T dx = b.ex + (uxj - uxi), dy = b.ey + (uyj - uyi), dz = b.ez + (uzj - uzi);
         const T l = std::sqrt(dx * dx + dy * dy + dz * dz);
-        const T fd = law.update(l * til0[b.n2] - T(1), hist[k]);
+        const T fd = law.update(l * il0 - T(1), hist[k]);
         T w;
-        if constexpr (PV || SC) w = bond_weight<PV, SC>(vj, fvi, fvj, tl0[b.n2]);
+        if constexpr (PV || SC) w = bond_weight<PV, SC>(vj, fvi, fvj, l0);
         else w = vj;
         const T c = fd * w / l;
         ax += c * dx;
@@ -939,7 +940,8 @@ private:
       };
       auto bond = [&](offset_t k, T& ax, T& ay, T& az, index_t& ni) {
         const index_t j = nbr[k];
-        bond_with(k, ux[j], uy[j], uz[j], vol[j], SC ? fvol[j] : T(0), ax, ay, az, ni);
+        const int n2 = lattice_offset(sid[k], hh).n2;
+        bond_with(k, ux[j], uy[j], uz[j], vol[j], SC ? fvol[j] : T(0), til0[n2], PV ? tl0[n2] : T(0), ax, ay, az, ni);
       };
       T ax = T(0), ay = T(0), az = T(0);
       index_t ni = 0;
@@ -964,13 +966,14 @@ private:
         // store-forwarding stall).
         for (; k < k1; k += chunk) {
           const int m = int(std::min<offset_t>(chunk, k1 - k));
-          alignas(64) T gx[chunk], gy[chunk], gz[chunk], gv[chunk], gf[chunk];
-          load_chunk<SC>(nbr + k, m, {ux, uy, uz, vol, fvol}, {gx, gy, gz, gv, gf});
+          alignas(64) T gx[chunk], gy[chunk], gz[chunk], gv[chunk], gf[chunk], gi[chunk], gl[chunk];
+          load_chunk<PV, SC>(nbr + k, sid + k, m, {ux, uy, uz, vol, fvol}, {til0, tl0}, {gx, gy, gz, gv, gf, gi, gl});
           for (int q = 0; q < m; q += lanes) {
             const int w = std::min(lanes, m - q);
 #pragma omp simd
             for (int l = 0; l < w; ++l)
-              bond_with(k + q + l, gx[q + l], gy[q + l], gz[q + l], gv[q + l], gf[q + l], lx[l], ly[l], lz[l], ln[l]);
+              bond_with(k + q + l, gx[q + l], gy[q + l], gz[q + l], gv[q + l], gf[q + l], gi[q + l], gl[q + l], lx[l],
+                        ly[l], lz[l], ln[l]);
           }
         }
       }
@@ -990,18 +993,24 @@ private:
     }
   }
 
-  // Scalar loads of src[c][nbr[q]] into dst[c][q] for q < m (the last
-  // source, the family volumes, only with surface correction). Out of line
-  // (one call per 64 bonds), so that the vector loop after it is compiled
-  // as in the gather variant.
-  template <bool SC>
-  [[gnu::noinline]] static void load_chunk(const index_t* __restrict nbr, int m, std::array<const T*, 5> src,
-                                           std::array<T*, 5> dst) noexcept {
+  // Scalar loads, for the bonds q < m of a chunk, of the neighbour's
+  // node[c][nbr[q]] (u_j, V_j and, with surface correction, V_H,j) and of
+  // the stencil's stencil[c][|n_q|^2] (1/|xi| and, with partial volumes,
+  // |xi|) into dst[.][q]. Out of line (one call per 64 bonds), so that the
+  // vector loop after it is compiled as in the gather variant.
+  template <bool PV, bool SC, class Sid>
+  [[gnu::noinline]] static void load_chunk(const index_t* __restrict nbr, const Sid* __restrict sid, int m,
+                                           std::array<const T*, 5> node, std::array<const T*, 2> stencil,
+                                           std::array<T*, 7> dst) noexcept {
     for (int q = 0; q < m; ++q) {
       index_t j = nbr[q];
+      int n2 = lattice_offset(sid[q], T(0)).n2;
       detail::opaque(j);
-      for (int c = 0; c < 4; ++c) dst[std::size_t(c)][q] = src[std::size_t(c)][j];
-      dst[4][q] = SC ? src[4][j] : T(0);
+      detail::opaque(n2);
+      for (int c = 0; c < 4; ++c) dst[std::size_t(c)][q] = node[std::size_t(c)][j];
+      dst[4][q] = SC ? node[4][j] : T(0);
+      dst[5][q] = stencil[0][n2];
+      dst[6][q] = PV ? stencil[1][n2] : T(0);
     }
   }
 
