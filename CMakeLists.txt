@@ -24,9 +24,11 @@ include(GNUInstallDirs)
 option(PDEM_BUILD_TESTS "Build the doctest suites and the install_consumer test" ${PROJECT_IS_TOP_LEVEL})
 option(PDEM_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(PDEM_BUILD_BENCH "Build the Google Benchmark executables" OFF)
-# Examples and benchmarks run where they are built; -march=native buys 1.9x
-# on the double bond loop (AVX-512 gathers and square roots, see
-# docs/performance.md). OFF for binaries that must run on other CPUs.
+# Examples and benchmarks run where they are built; -march=native buys up
+# to 1.9x on the double bond loop (vector square roots, and gathers where
+# the core's are fast: the bond and contact kernels time gathers against
+# scalar loads at run time and keep the faster, docs/performance.md "One
+# build, every x86 core"). OFF for binaries that must run on other CPUs.
 option(PDEM_NATIVE "Compile examples and benchmarks with -march=native" ON)
 option(PDEM_SANITIZE "Compile the tests with AddressSanitizer and UBSan" OFF)
 option(PDEM_WERROR "Turn warnings into errors in tests, examples and benchmarks" OFF)

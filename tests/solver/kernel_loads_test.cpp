@@ -120,8 +120,10 @@ void check_same(const Result<Law>& a, const Result<Law>& b) {
 
 }  // namespace
 
+// 7 s and 5.5 s per type on the loaded 2-core machine: "long", out of the
+// sanitizer run (tests/CMakeLists.txt).
 TEST_CASE_TEMPLATE("bond loads: gather and scalar loads give bitwise the same states on a damaging bar (same "
-                   "operations on the same lanes)",
+                   "operations on the same lanes)" * doctest::test_suite("long"),
                    Law, pdem::Pmb<float>, pdem::Pmb<double>, pdem::BilinearSoftening<float>,
                    pdem::BilinearSoftening<double>) {
   for (bool weighted : {false, true}) {
@@ -213,7 +215,7 @@ void check_same(const Packing<T>& a, const Packing<T>& b) {
 }  // namespace
 
 TEST_CASE_TEMPLATE("contact loads: gather and scalar loads give bitwise the same DEM packing (same operations on the "
-                   "same lanes)",
+                   "same lanes)" * doctest::test_suite("long"),
                    T, float, double) {
   const auto g = run_packing<T>("gather", 1);
   const auto s = run_packing<T>("scalar", 1);
