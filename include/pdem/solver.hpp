@@ -8,6 +8,7 @@
 #include <pdem/contact/no_contact.hpp>
 #include <pdem/contact/wall.hpp>
 #include <pdem/detail/parallel.hpp>
+#include <pdem/energy/energy_account.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/velocity_verlet.hpp>
@@ -24,6 +25,7 @@
 #include <span>
 #include <sstream>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace pdem {
@@ -49,6 +51,9 @@ struct SolverConfig {
   /// unstable. 0 = h / (2 dt) (a node crossing half a spacing per step).
   double max_speed = 0.0;
   bool quiet = false;               ///< no warnings on std::clog
+  /// Keep the energy account (Solver::energy_account()): it only observes,
+  /// the run is the same bit for bit either way (docs/model.md, "Energy account").
+  bool energy_account = true;
   ContactConfig contact;            ///< contact detection and contact time step (enabled contact laws only)
 };
 
@@ -134,7 +139,9 @@ public:
 
   /// Advances one time step.
   void step() {
+    const bool refreshed = m_forces_stale;
     if (m_forces_stale) compute_forces();
+    if (m_cfg.energy_account) m_energy.begin_step(*this, refreshed);
     // Free nodes rotate with the same kick-drift-kick as the translation.
     if constexpr (Contact::enabled) m_contact.kick_rotation(m_state, m_intact, T(0.5 * m_dt));
     m_integ.before_force(m_state, T(m_dt));
@@ -144,6 +151,7 @@ public:
     }
     compute_forces();
     if constexpr (Contact::enabled) m_contact.set_history_dt(0.0);
+    if (m_cfg.energy_account) m_energy.after_force(std::as_const(*this));
     m_integ.after_force(m_state, T(m_dt));
     if constexpr (Contact::enabled) m_contact.kick_rotation(m_state, m_intact, T(0.5 * m_dt));
     ++m_step;
@@ -374,6 +382,16 @@ public:
 
   /// Recoverable bond energy W = 1/2 sum_i sum_j w(s) |xi| V_i V_j [J].
   double elastic_energy() const {
+    return bond_sum([&](std::size_t i, std::size_t k, double s) {
+      return double(m_laws[std::size_t(m_state.body[i])].energy(T(s), m_hist[k]));
+    });
+  }
+
+  /// 1/2 sum_i V_i sum_j g(i, k, s_ij) |xi_ij| w_ij [J] for a per-bond
+  /// density g [J/m^7] of node i, bond index k and stretch s (w_ij: the bond
+  /// weight in use, V_j with its corrections); summed in a fixed order.
+  template <class G>
+  double bond_sum(G&& g) const {
     const std::size_t n = m_state.size();
     std::vector<double> wi(n, 0.0);
     auto body = [&](auto pv, auto sc) {
@@ -382,8 +400,7 @@ public:
         double a = 0.0;
         for_each_bond<decltype(pv)::value, decltype(sc)::value>(
             i, [&](std::size_t k, index_t, const T*, const T*, T l0, T l, T w) {
-              a += double(m_laws[std::size_t(m_state.body[i])].energy((l - l0) / l0, m_hist[k])) * double(l0) *
-                   double(w);
+              a += g(i, k, double((l - l0) / l0)) * double(l0) * double(w);
             });
         wi[i] = 0.5 * a * double(m_state.volume[i]);
       }
@@ -392,6 +409,25 @@ public:
     double e = 0.0;
     for (double w : wi) e += w;  // serial sum: independent of the thread count
     return e;
+  }
+
+  /// Energy account of the run since its first step (or the last
+  /// reset_energy_account()): work in, stored, dissipated, residual
+  /// (pdem::EnergyAccount). Needs SolverConfig::energy_account (on by default).
+  EnergyAccount energy_account() const { return m_energy.report(*this); }
+  /// Starts a new account at the next step.
+  void reset_energy_account() { m_energy.reset(); }
+
+  /// Observer hook: rows of the contacts of the last evaluation
+  /// (ContactEngine::visit_contact_row); 0 without contact.
+  std::size_t num_contact_rows() const noexcept {
+    if constexpr (Contact::enabled) return m_contact.num_contact_rows();
+    else return 0;
+  }
+  /// Observer hook: visits the touching contacts of `row` (ContactEngine::visit_contact_row).
+  template <class V>
+  void visit_contact_row(std::size_t row, V&& v) const {
+    if constexpr (Contact::enabled) m_contact.visit_contact_row(m_state, row, v);
   }
 
   // ------------------------------------------------ walls and contact
@@ -518,19 +554,19 @@ public:
   /// Checkpoint hook (pdem::io::save_checkpoint): the contact state, i.e.
   /// angular velocities, last contact forces and torques, walls and the
   /// tangential history of every contact; then the integrator's own state
-  /// when it has one (Integ::save, e.g. AdaptiveDynamicRelaxation).
+  /// when it has one (Integ::save, e.g. AdaptiveDynamicRelaxation); then
+  /// the energy account.
   template <class O>
-    requires(Contact::enabled || requires(const Integ& g, O& o) { g.save(o); })
   void save_extra(O& out) const {
     if constexpr (Contact::enabled) m_contact.save(out);
     if constexpr (requires { m_integ.save(out); }) m_integ.save(out);
+    m_energy.save(out);
   }
   /// Checkpoint hook (pdem::io::load_checkpoint), after the bond history has
   /// been restored: the intact-bond counts follow from it, then the contact
   /// state is read and the lists rebuilt, then the integrator's state, so
   /// the run resumes bitwise.
   template <class I>
-    requires(Contact::enabled || requires(Integ& g, I& i) { g.load(i); })
   void load_extra(I& in) {
     if constexpr (Contact::enabled) {
       for (std::size_t i = 0; i < m_state.size(); ++i) {
@@ -542,6 +578,7 @@ public:
       m_contact.load(in, m_state, m_fam, m_intact);
     }
     if constexpr (requires { m_integ.load(in); }) m_integ.load(in);
+    m_energy.load(in);
   }
 
   // --------------------------------------------------------------- access
@@ -1003,6 +1040,7 @@ private:
   long long m_step = 0;
   double m_time = 0.0;
   bool m_forces_stale = true;
+  detail::EnergyLedger m_energy;
   // Contact stage state; an empty member (no storage) for NoContact.
   [[no_unique_address]] std::conditional_t<Contact::enabled, detail::ContactEngine<T, Contact>,
                                            detail::NoContactState> m_contact;

@@ -415,6 +415,58 @@ public:
     return e;
   }
 
+  // ------------------------------------------------------------ observers
+
+  /// Rows of visit_contact_row(): one per candidate slot (its node-node
+  /// pairs as first node), then one per wall-list entry, walls in order.
+  std::size_t num_contact_rows() const noexcept {
+    std::size_t r = m_cand.size();
+    for (const WallData& w : m_walls) r += w.nodes.size();
+    return r;
+  }
+  /// Calls v(pair constants, R* [m], overlap [m], unit normal, relative
+  /// velocity of the contact points [m/s], force on the node [N], spring
+  /// force [N], node i, node j or -1 for a wall) for each touching contact
+  /// of `row`, with the geometry and
+  /// velocities of `s` computed as the evaluation does; the force and spring
+  /// are the last evaluation's. Reads only (observers: pdem::EnergyAccount).
+  template <class V>
+  void visit_contact_row(const NodeState<T>& s, std::size_t row, V&& v) const {
+    const T R = T(m_R);
+    if (row < m_cand.size()) {
+      const std::size_t U = m_mats.size();
+      for (offset_t q = m_poff[row]; q < m_poff[row + 1]; ++q) {
+        const std::size_t p = std::size_t(q);
+        if (!m_ptouch[p]) continue;
+        const std::size_t i = std::size_t(m_pi[p]), j = std::size_t(m_pj[p]);
+        const vec d((s.X.x[i] - s.X.x[j]) + (s.u.x[i] - s.u.x[j]), (s.X.y[i] - s.X.y[j]) + (s.u.y[i] - s.u.y[j]),
+                    (s.X.z[i] - s.X.z[j]) + (s.u.z[i] - s.u.z[j]));
+        const T r = d.norm();
+        const vec n = d / r, w = get3(m_omega, i) + get3(m_omega, j);
+        const vec vrel = vec(s.v.x[i] - s.v.x[j], s.v.y[i] - s.v.y[j], s.v.z[i] - s.v.z[j]) - R * w.cross(n);
+        v(m_pairs[std::size_t(m_class[i]) * U + std::size_t(m_class[j])], T(0.5) * R, T(2) * R - r, n, vrel,
+          m_pout[p].F, get3(m_pft, p), index_t(i), index_t(j));
+      }
+      return;
+    }
+    std::size_t a = row - m_cand.size();
+    for (const WallData& w : m_walls) {
+      if (a >= w.nodes.size()) {
+        a -= w.nodes.size();
+        continue;
+      }
+      const std::size_t i = std::size_t(w.nodes[a]);
+      const double gap = (s.X.get(i) + s.u.get(i) - (w.wall.point + w.disp)).dot(w.wall.normal);
+      const T dn = T(m_R - gap);
+      if (!(dn > T(0))) return;
+      const vec nrm = w.wall.normal.template cast<T>();
+      const vec vrel = vec(s.v.x[i], s.v.y[i], s.v.z[i]) - w.wall.velocity.template cast<T>() -
+                       R * get3(m_omega, i).cross(nrm);
+      v(w.pairs[std::size_t(m_class[i])], R, dn, nrm, vrel, get3(w.F, a), get3(w.ft, a), index_t(i), index_t(-1));
+      return;
+    }
+  }
+
   /// Stable step of the contacts [s]: Hertz-Mindlin at the reference overlap.
   double contact_dt() const noexcept { return m_dt_contact; }
   /// Rayleigh time of the node spheres [s].

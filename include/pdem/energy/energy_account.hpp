@@ -1,0 +1,464 @@
+#pragma once
+/// The energy account of a run (docs/model.md, "Energy account"): work put
+/// in by walls, prescribed dofs and gravity; kinetic, bond and contact
+/// energy; dissipation by bond damage, contact damping and Coulomb sliding;
+/// and the residual that says how well the balance closes.
+
+#include <pdem/bond/bilinear_softening.hpp>
+#include <pdem/contact/hertz_mindlin.hpp>
+#include <pdem/detail/parallel.hpp>
+#include <pdem/integrate/node_state.hpp>
+#include <pdem/types.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+namespace pdem {
+
+/// Energy balance of a solver run since its first step (or the last
+/// Solver::reset_energy_account()), from Solver::energy_account() [J].
+///
+///     residual = work_in() - (stored() - stored_initial + dissipated())
+///
+/// Work is integrated consistently with velocity Verlet: the trapezoidal
+/// rule over each step's drift, and the kinetic terms are the scheme's own
+/// (shadow) kinetic energy 1/2 m v(n-1/2) . v(n+1/2) = 1/2 m (v^2 - (dt a / 2)^2),
+/// for which the discrete work-energy identity is exact. The residual is
+/// then the integration error of the bond and contact laws (zero to
+/// rounding for forces linear along the step), or energy a term creates.
+/// Exact for VelocityVerlet; with another integrator (dynamic relaxation,
+/// local damping) the integrator's own numerical damping is in the residual.
+struct EnergyAccount {
+  double time = 0.0;                 ///< simulated time [s]
+  long long steps = 0;               ///< steps accounted
+  // ---- work put in, since the start [J]
+  std::vector<double> wall_work;     ///< per wall: time integral of (force of the wall on the nodes) . (wall velocity)
+  double prescribed_work = 0.0;      ///< prescribed-velocity dofs: integral of support reaction . prescribed velocity
+  double gravity_work = 0.0;         ///< sum m g . (u - u_start)
+  // ---- stored, now [J]
+  double kinetic = 0.0;              ///< translational, Verlet's 1/2 m v(n-1/2).v(n+1/2) (plain 1/2 m v^2: Solver::diagnostics())
+  double rotational = 0.0;           ///< rotation of free nodes, same form with I = 2/5 m R^2 and the contact torque
+  double bond = 0.0;                 ///< recoverable bond energy (Solver::elastic_energy())
+  double contact_normal = 0.0;       ///< Hertz: 2/5 Fn_elastic dn = 8/15 E* sqrt(R*) dn^(5/2) per contact
+  double contact_tangential = 0.0;   ///< Mindlin spring |ft|^2 / (2 St) per contact
+  double stored_initial = 0.0;       ///< kinetic + rotational + bond + contact at the start
+  // ---- dissipated, since the start [J]
+  double bond_damage = 0.0;          ///< bilinear: envelope area minus secant energy; PMB: bond energy at breakage
+  double contact_normal_damping = 0.0;      ///< normal dashpot power
+  double contact_tangential_damping = 0.0;  ///< tangential dashpot power while sticking
+  double friction = 0.0;             ///< Coulomb sliding: -Ft . vt while the contact slides
+  double local_damping = 0.0;        ///< integrator damping, when the integrator reports it (0 otherwise)
+
+  double wall_work_total() const noexcept {
+    double w = 0.0;
+    for (double x : wall_work) w += x;
+    return w;
+  }
+  /// All work put in [J].
+  double work_in() const noexcept { return wall_work_total() + prescribed_work + gravity_work; }
+  /// Stored energy now [J].
+  double stored() const noexcept { return kinetic + rotational + bond + contact_normal + contact_tangential; }
+  /// Dissipated energy since the start [J].
+  double dissipated() const noexcept {
+    return bond_damage + contact_normal_damping + contact_tangential_damping + friction + local_damping;
+  }
+  /// work_in - (stored - stored_initial + dissipated) [J]; > 0: energy lost unaccounted, < 0: created.
+  double residual() const noexcept { return work_in() - (stored() - stored_initial + dissipated()); }
+};
+
+namespace detail {
+
+/// K sums over i in [0, n) of f(i, acc) (which adds into acc), in fixed
+/// blocks summed in order: the result does not depend on the thread count.
+template <int K, class F>
+std::array<double, K> fixed_order_sums(std::size_t n, F&& f) {
+  constexpr std::size_t B = 2048;
+  const std::size_t nb = (n + B - 1) / B;
+  std::vector<std::array<double, K>> part(nb, std::array<double, K>{});
+#pragma omp parallel for if (n > omp_min_items) schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::array<double, K> acc{};
+    for (std::size_t i = b * B; i < std::min(n, (b + 1) * B); ++i) f(i, acc);
+    part[b] = acc;
+  }
+  std::array<double, K> s{};
+  for (const auto& p : part)
+    for (int c = 0; c < K; ++c) s[std::size_t(c)] += p[std::size_t(c)];
+  return s;
+}
+
+/// Energy dissipated by a bond of damage d, per unit reference length and
+/// per V_i V_j [J/m^7]: the area under the envelope up to the largest
+/// stretch s* (s* = s1 sc / (sc - d (sc - s1))) minus the secant energy
+/// left at s*, c s1 sc (s* - s1) / (2 (sc - s1)); c s1 sc / 2 once broken.
+template <class T>
+double damage_dissipation(const BilinearSoftening<T>& law, float d) {
+  if (!(d > 0.0f)) return 0.0;
+  const double c = double(law.c), s1 = double(law.s1), sc = double(law.sc), dd = std::min(1.0, double(d));
+  const double ss = s1 * sc / (sc - dd * (sc - s1));
+  return c * s1 * sc * (ss - s1) / (2.0 * (sc - s1));
+}
+
+/// True for bond laws whose history holds the dissipated energy
+/// (damage_dissipation); the others (PMB) dissipate what a bond holds when it breaks.
+template <class Law>
+inline constexpr bool damage_history = requires(const Law& l, typename Law::history_type h) {
+  { damage_dissipation(l, h) };
+};
+
+/// What the energy account reads of one contact [J] and [W].
+struct ContactTerms {
+  double normal = 0.0, tangential = 0.0;                 // stored energies [J]
+  double p_normal = 0.0, p_tangential = 0.0, p_slide = 0.0;  // dissipated power [W]
+};
+
+/// Terms of one Hertz-Mindlin contact (HertzMindlin::force_xyz): pair
+/// constants p, R* [m], overlap dn [m], unit normal n, relative velocity
+/// vrel [m/s], the force F it gave [N] and its spring force ft [N].
+template <class T>
+ContactTerms contact_terms(const typename HertzMindlin<T>::Pair& p, T Rs, T dn, const Eigen::Matrix<T, 3, 1>& n,
+                           const Eigen::Matrix<T, 3, 1>& vrel, const Eigen::Matrix<T, 3, 1>& F,
+                           const Eigen::Matrix<T, 3, 1>& ft) {
+  ContactTerms c;
+  const double a = std::sqrt(double(Rs) * double(dn));
+  const double Fe = 4.0 / 3.0 * double(p.Estar) * a * double(dn), St = 8.0 * double(p.Gstar) * a;
+  c.normal = 0.4 * Fe * double(dn);
+  const Vec3d nd = n.template cast<double>(), v = vrel.template cast<double>(), Fd = F.template cast<double>(),
+              fs = ft.template cast<double>();
+  if (St > 0.0) c.tangential = fs.squaredNorm() / (2.0 * St);
+  const double Fn = Fd.dot(nd), vn = v.dot(nd);
+  const Vec3d vt = v - vn * nd, Ft = Fd - Fn * nd;
+  // The force works on the contact points' relative motion at F . vrel:
+  // Fe vn is the Hertz spring's, (Fn - Fe) vn the dashpot's, Ft . vt the
+  // tangential spring's and dashpot's, or Coulomb's while it slides.
+  c.p_normal = -(Fn - Fe) * vn;
+  const double lim = double(p.mu) * Fn;
+  if (Ft.squaredNorm() >= lim * lim * (1.0 - 1e-5)) c.p_slide = -Ft.dot(vt);
+  else c.p_tangential = -(Ft - fs).dot(vt);
+  return c;
+}
+
+/// The running part of the energy account, owned by the solver: what must
+/// be integrated step by step (wall and support work, contact dissipation,
+/// energy of PMB bonds at breakage) and the values at the start. Every sum
+/// runs in fixed blocks (fixed_order_sums), so it does not depend on the
+/// thread count; it only reads the solver, so it never changes the run.
+class EnergyLedger {
+public:
+  /// Forgets everything: the next step starts a new account.
+  void reset() { *this = EnergyLedger{}; }
+  bool started() const noexcept { return m_started; }
+
+  /// Start of a step, forces current. `refreshed`: they were re-evaluated
+  /// (state changed between steps), so the previous-step values are taken anew.
+  template <class S>
+  void begin_step(const S& s, bool refreshed) {
+    if (!m_started) {
+      start(s);
+      return;
+    }
+    if (refreshed) {
+      m_pres_prev = support_power(s);
+      sync_walls(s, false);
+    }
+  }
+
+  /// After the step's force evaluation (forces, positions and walls at the
+  /// end of the step, velocities at its middle, as the contact law saw them).
+  template <class S>
+  void after_force(const S& s) {
+    const double dt = s.dt();
+    sync_walls(s, true);
+    const double P = support_power(s);
+    m_pres += 0.5 * dt * (P + m_pres_prev);
+    m_pres_prev = P;
+    if constexpr (S::contact_type::enabled) {
+      const auto d = contact_sums<true>(s);
+      m_dn += dt * d[2];
+      m_dt += dt * d[3];
+      m_slide += dt * d[4];
+    }
+    if constexpr (!damage_history<typename S::law_type>) detect_breaks(s);
+    ++m_steps;
+  }
+
+  /// The account now.
+  template <class S>
+  EnergyAccount report(const S& s) const {
+    EnergyAccount a;
+    a.time = s.time();
+    a.steps = m_steps;
+    const Stored st = stored(s);
+    a.kinetic = st.kin;
+    a.rotational = st.rot;
+    a.bond = st.bond;
+    a.contact_normal = st.cn;
+    a.contact_tangential = st.ct;
+    if (!m_started) {  // nothing integrated yet: the start is now
+      a.wall_work.assign(wall_count(s), 0.0);
+      a.stored_initial = a.stored();
+      return a;
+    }
+    a.wall_work = m_wall_work;
+    a.prescribed_work = m_pres;
+    a.gravity_work = gravity_potential(s) - m_grav0;
+    a.stored_initial = m_stored0;
+    a.bond_damage = st.damage - m_damage0 + m_breaks;
+    a.contact_normal_damping = m_dn;
+    a.contact_tangential_damping = m_dt;
+    a.friction = m_slide;
+    return a;
+  }
+
+  /// Checkpoint: writer `o` with o.pod(x), o.vec(v) (pdem::io::detail::Out).
+  template <class O>
+  void save(O& o) const {
+    o.pod(std::uint8_t(m_started));
+    o.pod(m_steps);
+    for (double x : {m_grav0, m_stored0, m_damage0, m_pres, m_pres_prev, m_dn, m_dt, m_slide, m_breaks}) o.pod(x);
+    for (const auto* v : {&m_wall_work, &m_wall_prev}) {
+      o.pod(std::uint64_t(v->size()));
+      o.vec(*v);
+    }
+    o.pod(std::uint64_t(m_prev_intact.size()));
+    o.vec(m_prev_intact);
+    o.pod(std::uint64_t(m_broken.size()));
+    o.vec(m_broken);
+  }
+  /// Reads what save() wrote (reader `in`, pdem::io::detail::In).
+  template <class I>
+  void load(I& in) {
+    m_started = in.template pod<std::uint8_t>() != 0;
+    m_steps = in.template pod<long long>();
+    for (double* x : {&m_grav0, &m_stored0, &m_damage0, &m_pres, &m_pres_prev, &m_dn, &m_dt, &m_slide, &m_breaks})
+      *x = in.template pod<double>();
+    // Each vector is preceded by its length (walls, nodes, bonds or 0).
+    const auto n = [&](auto& v, const char* what) { in.vec(v, std::size_t(in.template pod<std::uint64_t>()), what); };
+    n(m_wall_work, "the energy account's walls");
+    n(m_wall_prev, "the energy account's walls");
+    n(m_prev_intact, "the energy account's intact counts");
+    n(m_broken, "the energy account's broken bonds");
+  }
+
+private:
+  struct Stored {
+    double kin = 0, rot = 0, bond = 0, cn = 0, ct = 0, damage = 0;
+  };
+
+  template <class S>
+  void start(const S& s) {
+    m_started = true;
+    m_steps = 0;
+    m_grav0 = gravity_potential(s);
+    const Stored st = stored(s);
+    m_stored0 = st.kin + st.rot + st.bond + st.cn + st.ct;
+    m_damage0 = st.damage;
+    m_pres = 0.0;
+    m_pres_prev = support_power(s);
+    m_dn = m_dt = m_slide = m_breaks = 0.0;
+    m_wall_work.clear();
+    m_wall_prev.clear();
+    sync_walls(s, false);
+    if constexpr (!damage_history<typename S::law_type>) {
+      const auto& in = s.intact_bonds();
+      m_prev_intact.assign(in.begin(), in.end());
+      const auto& h = s.bond_history();
+      m_broken.resize(h.size());
+      for (std::size_t k = 0; k < h.size(); ++k) m_broken[k] = S::law_type::is_broken(h[k]) ? 1 : 0;
+    }
+  }
+
+  template <class S>
+  static std::size_t wall_count(const S& s) {
+    if constexpr (S::contact_type::enabled) return s.num_walls();
+    else return 0;
+  }
+
+  // Per wall: force by the nodes on the wall and displacement (6 doubles);
+  // the step's work is the trapezoid -(F_prev + F) / 2 . (d - d_prev).
+  template <class S>
+  void sync_walls(const S& s, bool integrate) {
+    if constexpr (S::contact_type::enabled) {
+      const std::size_t nw = s.num_walls();
+      while (m_wall_work.size() < nw) {  // a wall added after the start works from then on
+        const int id = int(m_wall_work.size());
+        m_wall_work.push_back(0.0);
+        const Vec3d F = s.wall_force(id), d = s.wall_position(id) - s.wall(id).point;
+        for (int c = 0; c < 3; ++c) m_wall_prev.push_back(F[c]);
+        for (int c = 0; c < 3; ++c) m_wall_prev.push_back(d[c]);
+      }
+      for (std::size_t w = 0; w < nw; ++w) {
+        const Vec3d F = s.wall_force(int(w)), d = s.wall_position(int(w)) - s.wall(int(w)).point;
+        double* prev = m_wall_prev.data() + 6 * w;
+        if (integrate) {
+          const Vec3d Fp(prev[0], prev[1], prev[2]), dp(prev[3], prev[4], prev[5]);
+          m_wall_work[w] += -0.5 * (F + Fp).dot(d - dp);
+        }
+        for (int c = 0; c < 3; ++c) {
+          prev[c] = F[c];
+          prev[3 + c] = d[c];
+        }
+      }
+    }
+  }
+
+  // Power of the supports of the prescribed dofs [W]: each holds its dof at
+  // constant velocity against the force f + m g on it.
+  template <class S>
+  static double support_power(const S& s) {
+    const auto& st = s.state();
+    return fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+      if (!st.fix[i]) return;
+      for (int c = 0; c < 3; ++c)
+        if (st.fix[i] & (1u << c))
+          acc[0] -= (double(st.f[c][i]) + double(st.mass[i]) * double(st.gravity[c])) * double(st.v_fix[c][i]);
+    })[0];
+  }
+
+  template <class S>
+  static double gravity_potential(const S& s) {
+    const auto& st = s.state();
+    const double g[3] = {double(st.gravity[0]), double(st.gravity[1]), double(st.gravity[2])};
+    if (g[0] == 0.0 && g[1] == 0.0 && g[2] == 0.0) return 0.0;
+    return fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+      acc[0] += double(st.mass[i]) * (g[0] * double(st.u.x[i]) + g[1] * double(st.u.y[i]) + g[2] * double(st.u.z[i]));
+    })[0];
+  }
+
+  // Contact sums over the rows of the last evaluation: stored normal and
+  // tangential energy, and (Power) the dissipated powers. A force evaluated
+  // at step n+1 works in velocity Verlet's two kicks that use it by exactly
+  // dt F . v(n+1) (the half-kicked velocity, v(n+1/2) + dt/2 a(n+1)), so the
+  // powers take the contact points' relative velocity at n+1.
+  template <bool Power, class S>
+  static std::array<double, 5> contact_sums(const S& s) {
+    using T = typename S::scalar_type;
+    using vec = Eigen::Matrix<T, 3, 1>;
+    const auto& st = s.state();
+    const T hk = T(0.5 * s.dt()), R = T(0.5 * s.h());
+    const auto& tq = s.contact_torque();
+    const auto& in = s.intact_bonds();
+    // Translational and angular acceleration of node i (0 on prescribed
+    // dofs; only free nodes rotate).
+    auto lin = [&](std::size_t i) {
+      vec a;
+      for (int c = 0; c < 3; ++c) a[c] = (st.fix[i] & (1u << c)) ? T(0) : st.f[c][i] * st.inv_mass[i] + st.gravity[c];
+      return a;
+    };
+    auto rot = [&](std::size_t i) -> vec {
+      if (in[i] != 0) return vec::Zero();
+      return (T(2.5) * st.inv_mass[i] / (R * R)) * vec(tq.x[i], tq.y[i], tq.z[i]);
+    };
+    return fixed_order_sums<5>(s.num_contact_rows(), [&](std::size_t r, std::array<double, 5>& acc) {
+      s.visit_contact_row(r, [&](const auto& pc, T Rs, T dn, const vec& n, const vec& vrel, const vec& F, const vec& ft,
+                                 index_t i, index_t j) {
+        vec v = vrel;
+        if constexpr (Power) {
+          // vrel = v_i - v_j - R (omega_i + omega_j) x n (v_j, omega_j: 0 for a wall).
+          vec d = lin(std::size_t(i)), w = rot(std::size_t(i));
+          if (j >= 0) {
+            d -= lin(std::size_t(j));
+            w += rot(std::size_t(j));
+          }
+          v += hk * (d - R * w.cross(n));
+        }
+        const ContactTerms c = contact_terms<T>(pc, Rs, dn, n, v, F, ft);
+        acc[0] += c.normal;
+        acc[1] += c.tangential;
+        if constexpr (Power) {
+          acc[2] += c.p_normal;
+          acc[3] += c.p_tangential;
+          acc[4] += c.p_slide;
+        }
+      });
+    });
+  }
+
+  template <class S>
+  static Stored stored(const S& s) {
+    Stored o;
+    const auto& st = s.state();
+    const double h = 0.5 * s.dt();
+    const auto k = fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+      const double m = double(st.mass[i]);
+      for (int c = 0; c < 3; ++c) {
+        const double v = double(st.v[c][i]);
+        const double a = (st.fix[i] & (1u << c)) ? 0.0 : double(st.f[c][i]) / m + double(st.gravity[c]);
+        acc[0] += 0.5 * m * (v * v - h * h * a * a);
+      }
+    });
+    o.kin = k[0];
+    o.bond = s.elastic_energy();
+    if constexpr (S::contact_type::enabled) {
+      const auto& w = s.angular_velocity();
+      const auto& tq = s.contact_torque();
+      const auto& in = s.intact_bonds();
+      const double R = 0.5 * s.h();
+      o.rot = fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+        if (in[i] != 0) return;
+        const double I = 0.4 * double(st.mass[i]) * R * R;
+        for (int c = 0; c < 3; ++c) {
+          const double om = double(w[c][i]), al = double(tq[c][i]) / I;
+          acc[0] += 0.5 * I * (om * om - h * h * al * al);
+        }
+      })[0];
+      const auto c = contact_sums<false>(s);
+      o.cn = c[0];
+      o.ct = c[1];
+    }
+    if constexpr (damage_history<typename S::law_type>) {
+      const auto& laws = s.laws();
+      const auto& hist = s.bond_history();
+      o.damage = s.bond_sum([&](std::size_t i, std::size_t kk, double) {
+        return damage_dissipation(laws[std::size_t(st.body[i])], hist[kk]);
+      });
+    }
+    return o;
+  }
+
+  // PMB-like laws: a bond that broke in this step dissipates what it held,
+  // 1/2 f(s_prev) s_now per unit length and V_i V_j (the trapezoid of its
+  // last force over the step, so the balance closes), from the stretches at
+  // the start and the end of the step (u_prev = u - dt v(n+1/2)).
+  template <class S>
+  void detect_breaks(const S& s) {
+    using Law = typename S::law_type;
+    const auto& st = s.state();
+    const auto& in = s.intact_bonds();
+    const auto& fam = s.families();
+    const auto& hist = s.bond_history();
+    const auto& laws = s.laws();
+    const double dt = s.dt();
+    m_breaks += fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+      if (in[i] == m_prev_intact[i]) return;
+      m_prev_intact[i] = in[i];
+      const Law& law = laws[std::size_t(st.body[i])];
+      for (offset_t kk = fam.offsets[i]; kk < fam.offsets[i + 1]; ++kk) {
+        const std::size_t k = std::size_t(kk);
+        if (m_broken[k] || !Law::is_broken(hist[k])) continue;
+        m_broken[k] = 1;
+        const std::size_t j = std::size_t(fam.neighbors[k]);
+        const Vec3d xi = st.X.get(j) - st.X.get(i), du = st.u.get(j) - st.u.get(i), dv = st.v.get(j) - st.v.get(i);
+        const double l0 = xi.norm();
+        const double s1 = ((xi + du).norm() - l0) / l0, s0 = ((xi + du - dt * dv).norm() - l0) / l0;
+        const double f0 = double(law.force(typename Law::scalar_type(s0), Law::intact_history()));
+        acc[0] += 0.5 * (0.5 * f0 * s1) * l0 * s.reference_bond_weight(i, k) * double(st.volume[i]);
+      }
+    })[0];
+  }
+
+  bool m_started = false;
+  long long m_steps = 0;
+  double m_grav0 = 0.0, m_stored0 = 0.0, m_damage0 = 0.0;
+  double m_pres = 0.0, m_pres_prev = 0.0;
+  double m_dn = 0.0, m_dt = 0.0, m_slide = 0.0, m_breaks = 0.0;
+  std::vector<double> m_wall_work, m_wall_prev;  // m_wall_prev: per wall F (3) and displacement (3)
+  std::vector<index_t> m_prev_intact;            // PMB: intact counts at the last step
+  std::vector<std::uint8_t> m_broken;            // PMB: bonds already accounted as broken
+};
+
+}  // namespace detail
+}  // namespace pdem
