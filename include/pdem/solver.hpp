@@ -382,32 +382,36 @@ public:
 
   /// Recoverable bond energy W = 1/2 sum_i sum_j w(s) |xi| V_i V_j [J].
   double elastic_energy() const {
-    return bond_sum([&](std::size_t i, std::size_t k, double s) {
-      return double(m_laws[std::size_t(m_state.body[i])].energy(T(s), m_hist[k]));
-    });
+    return bond_sums<1>([&](std::size_t i, std::size_t k, double s, std::array<double, 1>& g) {
+      g[0] = double(m_laws[std::size_t(m_state.body[i])].energy(T(s), m_hist[k]));
+    })[0];
   }
 
-  /// 1/2 sum_i V_i sum_j g(i, k, s_ij) |xi_ij| w_ij [J] for a per-bond
-  /// density g [J/m^7] of node i, bond index k and stretch s (w_ij: the bond
-  /// weight in use, V_j with its corrections); summed in a fixed order.
-  template <class G>
-  double bond_sum(G&& g) const {
+  /// K sums 1/2 sum_i V_i sum_j g_c(i, k, s_ij) |xi_ij| w_ij [J] of per-bond
+  /// densities [J/m^7] of node i, bond index k and stretch s, which
+  /// g(i, k, s, std::array<double, K>& out) writes (w_ij: the bond weight in
+  /// use, V_j with its corrections); summed in a fixed order.
+  template <int K, class G>
+  std::array<double, K> bond_sums(G&& g) const {
     const std::size_t n = m_state.size();
-    std::vector<double> wi(n, 0.0);
+    std::vector<std::array<double, K>> wi(n);
     auto body = [&](auto pv, auto sc) {
 #pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
       for (std::size_t i = 0; i < n; ++i) {
-        double a = 0.0;
+        std::array<double, K> a{};
         for_each_bond<decltype(pv)::value, decltype(sc)::value>(
             i, [&](std::size_t k, index_t, const T*, const T*, T l0, T l, T w) {
-              a += g(i, k, double((l - l0) / l0)) * double(l0) * double(w);
+              std::array<double, K> b{};
+              g(i, k, double((l - l0) / l0), b);
+              for (int c = 0; c < K; ++c) a[std::size_t(c)] += b[std::size_t(c)] * double(l0) * double(w);
             });
-        wi[i] = 0.5 * a * double(m_state.volume[i]);
+        for (int c = 0; c < K; ++c) wi[i][std::size_t(c)] = 0.5 * a[std::size_t(c)] * double(m_state.volume[i]);
       }
     };
     dispatch(body);
-    double e = 0.0;
-    for (double w : wi) e += w;  // serial sum: independent of the thread count
+    std::array<double, K> e{};
+    for (const auto& w : wi)  // serial sum: independent of the thread count
+      for (int c = 0; c < K; ++c) e[std::size_t(c)] += w[std::size_t(c)];
     return e;
   }
 

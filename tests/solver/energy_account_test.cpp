@@ -39,7 +39,8 @@ void print(const EnergyAccount& a, const char* what) {
                << a.bond << ", contact " << a.contact_normal << " + " << a.contact_tangential
                << "); dissipated " << a.dissipated() << " (bonds " << a.bond_damage << ", normal dashpot "
                << a.contact_normal_damping << ", tangential dashpot " << a.contact_tangential_damping
-               << ", friction " << a.friction << "); residual " << a.residual());
+               << ", friction " << a.friction << " of which unstored " << a.friction_unstored << "); residual "
+               << a.residual());
 }
 
 // Two free nodes meet head-on at +-v (restitution e), no gravity.

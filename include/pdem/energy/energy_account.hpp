@@ -49,7 +49,14 @@ struct EnergyAccount {
   double bond_damage = 0.0;          ///< bilinear: envelope area minus secant energy; PMB: bond energy at breakage
   double contact_normal_damping = 0.0;      ///< normal dashpot power
   double contact_tangential_damping = 0.0;  ///< tangential dashpot power while sticking
-  double friction = 0.0;             ///< Coulomb sliding: -Ft . vt while the contact slides
+  /// Coulomb sliding: the work of the relative tangential motion against the
+  /// tangential forces, minus what the Mindlin springs store and the
+  /// tangential dashpots take (the slider of the spring-dashpot-slider).
+  double friction = 0.0;
+  /// The part of `friction` that is not -Ft . vt while sliding: the spring
+  /// energy lost when a contact starts to slide, and the incremental law's
+  /// stiffness-change term |ft|^2 dSt / (2 St^2) (> 0: lost; < 0: created).
+  double friction_unstored = 0.0;
   double local_damping = 0.0;        ///< integrator damping, when the integrator reports it (0 otherwise)
 
   double wall_work_total() const noexcept {
@@ -109,10 +116,26 @@ inline constexpr bool damage_history = requires(const Law& l, typename Law::hist
   { damage_dissipation(l, h) };
 };
 
+/// Energy a bond breaking between stretches s0 and s1 in one step
+/// dissipates beyond what its history accounts for, per unit length and
+/// V_i V_j [J/m^7] (EnergyLedger::detect_breaks).
+template <class Law>
+double break_dissipation(const Law& law, double s0, double s1) {
+  using T = typename Law::scalar_type;
+  if constexpr (damage_history<Law>) {
+    const float d0 = s0 > double(law.s1) ? float(law.envelope_damage(T(s0))) : 0.0f;
+    const double f0 = double(law.force(T(s0), d0));
+    return 0.5 * f0 * s1 - (damage_dissipation(law, 1.0f) - damage_dissipation(law, d0));
+  } else {
+    return 0.5 * double(law.force(T(s0), Law::intact_history())) * s1;
+  }
+}
+
 /// What the energy account reads of one contact [J] and [W].
 struct ContactTerms {
   double normal = 0.0, tangential = 0.0;                 // stored energies [J]
   double p_normal = 0.0, p_tangential = 0.0, p_slide = 0.0;  // dissipated power [W]
+  double p_tangential_work = 0.0;  // -Ft . vt: power the relative motion puts into the tangential element [W]
 };
 
 /// Terms of one Hertz-Mindlin contact (HertzMindlin::force_xyz): pair
@@ -131,6 +154,7 @@ ContactTerms contact_terms(const typename HertzMindlin<T>::Pair& p, T Rs, T dn, 
   if (St > 0.0) c.tangential = fs.squaredNorm() / (2.0 * St);
   const double Fn = Fd.dot(nd), vn = v.dot(nd);
   const Vec3d vt = v - vn * nd, Ft = Fd - Fn * nd;
+  c.p_tangential_work = -Ft.dot(vt);
   // The force works on the contact points' relative motion at F . vrel:
   // Fe vn is the Hertz spring's, (Fn - Fe) vn the dashpot's, Ft . vt the
   // tangential spring's and dashpot's, or Coulomb's while it slides.
@@ -180,8 +204,9 @@ public:
       m_dn += dt * d[2];
       m_dt += dt * d[3];
       m_slide += dt * d[4];
+      m_tw += dt * d[5];
     }
-    if constexpr (!damage_history<typename S::law_type>) detect_breaks(s);
+    detect_breaks(s);
     ++m_steps;
   }
 
@@ -209,7 +234,8 @@ public:
     a.bond_damage = st.damage - m_damage0 + m_breaks;
     a.contact_normal_damping = m_dn;
     a.contact_tangential_damping = m_dt;
-    a.friction = m_slide;
+    a.friction = m_tw - (st.ct - m_ct0) - m_dt;
+    a.friction_unstored = a.friction - m_slide;
     return a;
   }
 
@@ -218,7 +244,7 @@ public:
   void save(O& o) const {
     o.pod(std::uint8_t(m_started));
     o.pod(m_steps);
-    for (double x : {m_grav0, m_stored0, m_damage0, m_pres, m_pres_prev, m_dn, m_dt, m_slide, m_breaks}) o.pod(x);
+    for (double x : {m_grav0, m_stored0, m_damage0, m_ct0, m_pres, m_pres_prev, m_dn, m_dt, m_slide, m_tw, m_breaks}) o.pod(x);
     for (const auto* v : {&m_wall_work, &m_wall_prev}) {
       o.pod(std::uint64_t(v->size()));
       o.vec(*v);
@@ -233,7 +259,7 @@ public:
   void load(I& in) {
     m_started = in.template pod<std::uint8_t>() != 0;
     m_steps = in.template pod<long long>();
-    for (double* x : {&m_grav0, &m_stored0, &m_damage0, &m_pres, &m_pres_prev, &m_dn, &m_dt, &m_slide, &m_breaks})
+    for (double* x : {&m_grav0, &m_stored0, &m_damage0, &m_ct0, &m_pres, &m_pres_prev, &m_dn, &m_dt, &m_slide, &m_tw, &m_breaks})
       *x = in.template pod<double>();
     // Each vector is preceded by its length (walls, nodes, bonds or 0).
     const auto n = [&](auto& v, const char* what) { in.vec(v, std::size_t(in.template pod<std::uint64_t>()), what); };
@@ -256,13 +282,14 @@ private:
     const Stored st = stored(s);
     m_stored0 = st.kin + st.rot + st.bond + st.cn + st.ct;
     m_damage0 = st.damage;
+    m_ct0 = st.ct;
     m_pres = 0.0;
     m_pres_prev = support_power(s);
-    m_dn = m_dt = m_slide = m_breaks = 0.0;
+    m_dn = m_dt = m_slide = m_tw = m_breaks = 0.0;
     m_wall_work.clear();
     m_wall_prev.clear();
     sync_walls(s, false);
-    if constexpr (!damage_history<typename S::law_type>) {
+    {
       const auto& in = s.intact_bonds();
       m_prev_intact.assign(in.begin(), in.end());
       const auto& h = s.bond_history();
@@ -334,7 +361,7 @@ private:
   // dt F . v(n+1) (the half-kicked velocity, v(n+1/2) + dt/2 a(n+1)), so the
   // powers take the contact points' relative velocity at n+1.
   template <bool Power, class S>
-  static std::array<double, 5> contact_sums(const S& s) {
+  static std::array<double, 6> contact_sums(const S& s) {
     using T = typename S::scalar_type;
     using vec = Eigen::Matrix<T, 3, 1>;
     const auto& st = s.state();
@@ -352,7 +379,7 @@ private:
       if (in[i] != 0) return vec::Zero();
       return (T(2.5) * st.inv_mass[i] / (R * R)) * vec(tq.x[i], tq.y[i], tq.z[i]);
     };
-    return fixed_order_sums<5>(s.num_contact_rows(), [&](std::size_t r, std::array<double, 5>& acc) {
+    return fixed_order_sums<6>(s.num_contact_rows(), [&](std::size_t r, std::array<double, 6>& acc) {
       s.visit_contact_row(r, [&](const auto& pc, T Rs, T dn, const vec& n, const vec& vrel, const vec& F, const vec& ft,
                                  index_t i, index_t j) {
         vec v = vrel;
@@ -372,6 +399,7 @@ private:
           acc[2] += c.p_normal;
           acc[3] += c.p_tangential;
           acc[4] += c.p_slide;
+          acc[5] += c.p_tangential_work;
         }
       });
     });
@@ -391,7 +419,17 @@ private:
       }
     });
     o.kin = k[0];
-    o.bond = s.elastic_energy();
+    // Bond energy and, for damage laws, the dissipation: one pass over the bonds.
+    using Law = typename S::law_type;
+    const auto& laws = s.laws();
+    const auto& hist = s.bond_history();
+    const auto b = s.template bond_sums<2>([&](std::size_t i, std::size_t kk, double sb, std::array<double, 2>& g) {
+      const Law& law = laws[std::size_t(st.body[i])];
+      g[0] = double(law.energy(typename Law::scalar_type(sb), hist[kk]));
+      if constexpr (damage_history<Law>) g[1] = hist[kk] > 0.0f ? damage_dissipation(law, hist[kk]) : 0.0;
+    });
+    o.bond = b[0];
+    o.damage = b[1];
     if constexpr (S::contact_type::enabled) {
       const auto& w = s.angular_velocity();
       const auto& tq = s.contact_torque();
@@ -409,20 +447,16 @@ private:
       o.cn = c[0];
       o.ct = c[1];
     }
-    if constexpr (damage_history<typename S::law_type>) {
-      const auto& laws = s.laws();
-      const auto& hist = s.bond_history();
-      o.damage = s.bond_sum([&](std::size_t i, std::size_t kk, double) {
-        return damage_dissipation(laws[std::size_t(st.body[i])], hist[kk]);
-      });
-    }
     return o;
   }
 
-  // PMB-like laws: a bond that broke in this step dissipates what it held,
-  // 1/2 f(s_prev) s_now per unit length and V_i V_j (the trapezoid of its
-  // last force over the step, so the balance closes), from the stretches at
-  // the start and the end of the step (u_prev = u - dt v(n+1/2)).
+  // A bond that broke in this step dissipates 1/2 f(s_prev) s_now per unit
+  // length and V_i V_j: the trapezoid of its last force over the step (the
+  // stretches at the start and the end of the step, u_prev = u - dt v(n+1/2)),
+  // so that the balance closes. For PMB that is all it dissipates; for a
+  // damage law (damage_dissipation) it is the difference from the continuous
+  // envelope's D(1) - D(d_prev), which a bond that overshoots sc within a step
+  // exceeds (d_prev: the envelope's damage at s_prev, monotonic loading).
   template <class S>
   void detect_breaks(const S& s) {
     using Law = typename S::law_type;
@@ -444,17 +478,16 @@ private:
         const Vec3d xi = st.X.get(j) - st.X.get(i), du = st.u.get(j) - st.u.get(i), dv = st.v.get(j) - st.v.get(i);
         const double l0 = xi.norm();
         const double s1 = ((xi + du).norm() - l0) / l0, s0 = ((xi + du - dt * dv).norm() - l0) / l0;
-        const double f0 = double(law.force(typename Law::scalar_type(s0), Law::intact_history()));
-        acc[0] += 0.5 * (0.5 * f0 * s1) * l0 * s.reference_bond_weight(i, k) * double(st.volume[i]);
+        acc[0] += 0.5 * break_dissipation(law, s0, s1) * l0 * s.reference_bond_weight(i, k) * double(st.volume[i]);
       }
     })[0];
   }
 
   bool m_started = false;
   long long m_steps = 0;
-  double m_grav0 = 0.0, m_stored0 = 0.0, m_damage0 = 0.0;
+  double m_grav0 = 0.0, m_stored0 = 0.0, m_damage0 = 0.0, m_ct0 = 0.0;
   double m_pres = 0.0, m_pres_prev = 0.0;
-  double m_dn = 0.0, m_dt = 0.0, m_slide = 0.0, m_breaks = 0.0;
+  double m_dn = 0.0, m_dt = 0.0, m_slide = 0.0, m_tw = 0.0, m_breaks = 0.0;
   std::vector<double> m_wall_work, m_wall_prev;  // m_wall_prev: per wall F (3) and displacement (3)
   std::vector<index_t> m_prev_intact;            // PMB: intact counts at the last step
   std::vector<std::uint8_t> m_broken;            // PMB: bonds already accounted as broken
