@@ -27,6 +27,7 @@
 /// summary.json (which object cracks first, at what displacement).
 
 #include "common/driver.hpp"
+#include "common/energy_columns.hpp"
 #include "common/outputs.hpp"
 #include "common/progress.hpp"
 #include "common/restart.hpp"
@@ -160,14 +161,15 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   for (const auto& b : bodies) cols.push_back("broken_fraction_" + b.name);
   for (const auto& b : bodies) cols.push_back("core_broken_fraction_" + b.name);
   cols.insert(cols.end(), {"kinetic_energy_J", "time_s", "contacts"});
-  io::CsvSeries curve(out / "wall_force.csv", cols,
+  EnergyWatch energy;
+  io::CsvSeries curve(out / "wall_force.csv", with_energy_columns(s, cols),
                       ck.resuming() ? io::CsvSeries::Mode::append : io::CsvSeries::Mode::truncate);
   auto curve_row = [&] {
     std::vector<double> r = {displacement(), top_force(), bottom_force()};
     for (std::size_t b = 0; b < nb; ++b) r.push_back(fraction(b));
     for (std::size_t b = 0; b < nb; ++b) r.push_back(core_fraction(b));
     r.insert(r.end(), {kinetic_energy(s), s.time(), double(s.num_contacts())});
-    curve.row(std::span<const double>(r));
+    curve.row(std::span<const double>(energy.row(s, r)));
   };
 
   const auto section_nodes = mid_plane_nodes(s, 0.0);
@@ -299,6 +301,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     p.set("sc", double(law.sc));
     j.set("parameters", p);
     j.set("snapshots", Json(Json::Array(snap_list)));
+    j.set("energy", energy.json(s, s.energy_account()));
     Json paper = Json::object();
     paper.set("crack_order", Json::Array{"lower", "upper", "middle"});
     paper.set("middle_cracks_from_wall_displacement_m", 0.040);
@@ -332,6 +335,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     r.put_section("before_phi", before_phi);
     r.put_numbers("before", {before_disp, before_time, peak_force, peak_force_disp});
     r.put_int("before_step", before_step);
+    r.put_numbers("energy_watch", energy.numbers());
   };
   if (ck.resuming()) {
     next_target = std::size_t(resumed.integer("next_target"));
@@ -349,6 +353,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     before_phi = resumed.section("before_phi");
     before_disp = b[0], before_time = b[1], peak_force = b[2], peak_force_disp = b[3];
     before_step = resumed.integer("before_step");
+    energy.restore(resumed.numbers("energy_watch"));
     write_summary("running");
   }
   Progress progress(5.0, 60.0);

@@ -18,6 +18,7 @@
 /// softening_<tag>.png (mid-plane y = 0), summary.json.
 
 #include "common/driver.hpp"
+#include "common/energy_columns.hpp"
 #include "common/local_damping.hpp"
 #include "common/outputs.hpp"
 #include "common/progress.hpp"
@@ -161,14 +162,15 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   rec.add_column("upper_wall_force_N", load);
   rec.add_column("lower_wall_force_N", load_lower);
   rec.add_column("contacts", [&] { return double(s.num_contacts()); });
-  io::CsvSeries curve(out / "stress_strain.csv", {"axial_strain", "tensile_stress_Pa", "wall_force_N",
-                                                   "broken_fraction", "kinetic_energy_J", "time_s",
-                                                   "lower_wall_force_N"},
+  io::CsvSeries curve(out / "stress_strain.csv",
+                       with_energy_columns(s, {"axial_strain", "tensile_stress_Pa", "wall_force_N", "broken_fraction",
+                                               "kinetic_energy_J", "time_s", "lower_wall_force_N"}),
                        ck.resuming() ? io::CsvSeries::Mode::append : io::CsvSeries::Mode::truncate);
 
   const auto section_nodes = mid_plane_nodes(s, 0.0);
   const Window frame{-0.8 * D, 0.8 * D, -0.6 * D, 0.6 * D};  // section images: the disc and its surroundings
   Json summary = Json::object();
+  EnergyWatch energy;
   std::vector<Json> snap_list;
   const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
@@ -283,6 +285,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     p.set("sc", double(law.sc));
     summary.set("parameters", p);
     summary.set("snapshots", Json::Array(snap_list));
+    summary.set("energy", energy.json(s, s.energy_account()));
     Json paper = Json::object();
     paper.set("experimental_tensile_strength_kPa", Json::Array{12.0, 15.0});
     paper.set("peak_axial_strain_percent_approx", 2.6);
@@ -296,8 +299,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   write_summary("running", wall_time());
   if (!ck.resuming()) {
     rec.record();
-    curve.row(0.0, load() / area, load(), double(precrack_broken) / double(s.num_bonds()), kinetic_energy(s), 0.0,
-              load_lower());
+    curve.row(energy.row(s, {0.0, load() / area, load(), double(precrack_broken) / double(s.num_bonds()),
+                             kinetic_energy(s), 0.0, load_lower()}));
     snapshot("initial", "damage at the start (the pre-crack)");
   }
 
@@ -317,6 +320,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     r.put_json("onset", onset);
     r.put_bool("onset_seen", onset_seen);
     r.put_bool("drop_seen", drop_seen);
+    r.put_numbers("energy_watch", energy.numbers());
   };
   if (ck.resuming()) {
     next_target = std::size_t(resumed.integer("next_target"));
@@ -333,6 +337,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     onset = resumed.json("onset");
     onset_seen = resumed.boolean("onset_seen");
     drop_seen = resumed.boolean("drop_seen");
+    energy.restore(resumed.numbers("energy_watch"));
     write_summary("running", wall_time());
   }
   Progress progress(5.0, 60.0);
@@ -357,7 +362,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     const double P = load(), sig = P / area;
     last_sigma = sig;
     const long long broken = broken_bonds(s, 0, s.num_nodes());
-    curve.row(eps, sig, P, double(broken) / double(s.num_bonds()), kinetic_energy(s), s.time(), load_lower());
+    curve.row(energy.row(s, {eps, sig, P, double(broken) / double(s.num_bonds()), kinetic_energy(s), s.time(),
+                             load_lower()}));
     if (k % series_every == 0 || k == n_steps) rec.record();
 
     if (sig > peak) {

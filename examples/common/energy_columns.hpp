@@ -1,0 +1,89 @@
+#pragma once
+/// The energy account (pdem::EnergyAccount, Solver::energy_account()) in
+/// the drivers' CSV and summary.json (docs/outputs.md, "Energy columns").
+
+#include "json.hpp"
+
+#include <pdem/pdem.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace pdem::examples {
+
+/// CSV column names of the account [J], one work column per wall (named as
+/// the wall), in the order of energy_values().
+template <class S>
+std::vector<std::string> energy_columns(const S& s) {
+  std::vector<std::string> c;
+  for (std::size_t w = 0; w < s.num_walls(); ++w) c.push_back("work_" + s.wall(int(w)).name + "_wall_J");
+  c.insert(c.end(), {"work_prescribed_J", "work_gravity_J", "work_in_J", "kinetic_verlet_J", "rotational_J",
+                     "bond_energy_J", "contact_normal_energy_J", "contact_tangential_energy_J", "dissipated_bonds_J",
+                     "dissipated_normal_damping_J", "dissipated_tangential_damping_J", "dissipated_friction_J",
+                     "friction_unstored_J", "energy_residual_J"});
+  return c;
+}
+
+/// `cols` followed by energy_columns(s).
+template <class S>
+std::vector<std::string> with_energy_columns(const S& s, std::vector<std::string> cols) {
+  const auto e = energy_columns(s);
+  cols.insert(cols.end(), e.begin(), e.end());
+  return cols;
+}
+
+/// The account's values in the order of energy_columns().
+inline std::vector<double> energy_values(const EnergyAccount& a) {
+  std::vector<double> v = a.wall_work;
+  v.insert(v.end(), {a.prescribed_work, a.gravity_work, a.work_in(), a.kinetic, a.rotational, a.bond,
+                     a.contact_normal, a.contact_tangential, a.bond_damage, a.contact_normal_damping,
+                     a.contact_tangential_damping, a.friction, a.friction_unstored, a.residual()});
+  return v;
+}
+
+/// The largest |residual| of the rows written (kept across --resume with
+/// the driver's counters) and the summary.json block of the account.
+struct EnergyWatch {
+  double max_abs_residual = 0.0;  ///< [J]
+  double at_time = 0.0;           ///< when it was reached [s]
+
+  void update(const EnergyAccount& a) {
+    if (std::abs(a.residual()) > max_abs_residual) {
+      max_abs_residual = std::abs(a.residual());
+      at_time = a.time;
+    }
+  }
+  /// A CSV row: `row` followed by the account's values now.
+  template <class S>
+  std::vector<double> row(const S& s, std::vector<double> row) {
+    const EnergyAccount a = s.energy_account();
+    update(a);
+    const auto v = energy_values(a);
+    row.insert(row.end(), v.begin(), v.end());
+    return row;
+  }
+  std::vector<double> numbers() const { return {max_abs_residual, at_time}; }
+  void restore(const std::vector<double>& v) {
+    if (v.size() == 2) max_abs_residual = v[0], at_time = v[1];
+  }
+
+  /// Final values of every column, the max |residual| and its ratio to the
+  /// total work put in.
+  template <class S>
+  Json json(const S& s, const EnergyAccount& a) const {
+    Json j = Json::object();
+    const auto names = energy_columns(s);
+    const auto values = energy_values(a);
+    for (std::size_t k = 0; k < names.size(); ++k) j.set(names[k], values[k]);
+    j.set("stored_initial_J", a.stored_initial);
+    j.set("max_abs_residual_J", max_abs_residual);
+    j.set("max_abs_residual_time_s", at_time);
+    j.set("max_abs_residual_over_work_in", a.work_in() != 0.0 ? max_abs_residual / std::abs(a.work_in()) : NAN);
+    j.set("final_residual_over_work_in", a.work_in() != 0.0 ? a.residual() / std::abs(a.work_in()) : NAN);
+    return j;
+  }
+};
+
+}  // namespace pdem::examples
