@@ -266,7 +266,8 @@ TEST_CASE("notched bilinear block pulled apart: bond dissipation between the wor
   const double E = 4.5e6, Gf = 1.0, su = 18e3;
   using L = BilinearSoftening<double>;
   const auto r = pull_apart<L>(
-      12, 4, 0.004, 30000, Gf, [&](const Horizon& hz) { return L::from_material(E, su, Gf, hz); },
+      12, 4, 0.004, 30000, Gf,
+      [&](const Horizon& hz) { return L::from_material(E, su, Gf, hz, SofteningRule::energy_equivalent); },
       [](const L& l, double xi) { return 0.5 * double(l.c) * double(l.s1) * double(l.sc) * xi; });
   print(r.a, "bilinear split");
   MESSAGE("bond dissipation / work to break the broken bonds = " << r.a.bond_damage / r.broken_energy
