@@ -164,12 +164,12 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   EnergyWatch energy;
   io::CsvSeries curve(out / "wall_force.csv", with_energy_columns(s, cols),
                       ck.resuming() ? io::CsvSeries::Mode::append : io::CsvSeries::Mode::truncate);
-  auto curve_row = [&] {
+  auto curve_row = [&](bool energy_now) {
     std::vector<double> r = {displacement(), top_force(), bottom_force()};
     for (std::size_t b = 0; b < nb; ++b) r.push_back(fraction(b));
     for (std::size_t b = 0; b < nb; ++b) r.push_back(core_fraction(b));
     r.insert(r.end(), {kinetic_energy(s), s.time(), double(s.num_contacts())});
-    curve.row(std::span<const double>(energy.row(s, r)));
+    curve.row(std::span<const double>(energy.row(s, r, energy_now)));
   };
 
   const auto section_nodes = mid_plane_nodes(s, 0.0);
@@ -313,7 +313,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   count_broken();
   if (!ck.resuming()) {
     rec.record();
-    curve_row();
+    curve_row(true);
     snapshot("initial", "damage at the start");
     roll();
   }
@@ -378,7 +378,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     if (k % rec_every != 0 && k != n_steps) continue;
 
     count_broken();
-    curve_row();
+    curve_row(k % (energy_row_stride * rec_every) == 0 || k == n_steps);
     if (k % series_every == 0 || k == n_steps) rec.record();
     const double F = top_force();
     if (F > peak_force) {

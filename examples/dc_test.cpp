@@ -300,7 +300,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   if (!ck.resuming()) {
     rec.record();
     curve.row(energy.row(s, {0.0, load() / area, load(), double(precrack_broken) / double(s.num_bonds()),
-                             kinetic_energy(s), 0.0, load_lower()}));
+                             kinetic_energy(s), 0.0, load_lower()},
+                          true));
     snapshot("initial", "damage at the start (the pre-crack)");
   }
 
@@ -363,7 +364,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     last_sigma = sig;
     const long long broken = broken_bonds(s, 0, s.num_nodes());
     curve.row(energy.row(s, {eps, sig, P, double(broken) / double(s.num_bonds()), kinetic_energy(s), s.time(),
-                             load_lower()}));
+                             load_lower()},
+                          k % (energy_row_stride * rec_every) == 0 || k == n_steps));
     if (k % series_every == 0 || k == n_steps) rec.record();
 
     if (sig > peak) {

@@ -43,6 +43,9 @@ inline std::vector<double> energy_values(const EnergyAccount& a) {
   return v;
 }
 
+/// Rows with the account: one CSV row in `energy_row_stride`.
+inline constexpr long long energy_row_stride = 10;
+
 /// The largest |residual| of the rows written (kept across --resume with
 /// the driver's counters) and the summary.json block of the account.
 struct EnergyWatch {
@@ -55,9 +58,15 @@ struct EnergyWatch {
       at_time = a.time;
     }
   }
-  /// A CSV row: `row` followed by the account's values now.
+  /// A CSV row: `row` followed by the account's values now, or by NaN when
+  /// `compute` is false (the account costs about two steps' time, so the
+  /// drivers compute it on one row in ten).
   template <class S>
-  std::vector<double> row(const S& s, std::vector<double> row) {
+  std::vector<double> row(const S& s, std::vector<double> row, bool compute) {
+    if (!compute) {
+      row.resize(row.size() + energy_columns(s).size(), std::nan(""));
+      return row;
+    }
     const EnergyAccount a = s.energy_account();
     update(a);
     const auto v = energy_values(a);
