@@ -19,6 +19,7 @@ template <class S>
 std::vector<std::string> energy_columns(const S& s) {
   std::vector<std::string> c;
   for (std::size_t w = 0; w < s.num_walls(); ++w) c.push_back("work_" + s.wall(int(w)).name + "_wall_J");
+  c.insert(c.begin(), "energy_time_s");
   c.insert(c.end(), {"work_prescribed_J", "work_gravity_J", "work_in_J", "kinetic_verlet_J", "rotational_J",
                      "bond_energy_J", "contact_normal_energy_J", "contact_tangential_energy_J", "dissipated_bonds_J",
                      "dissipated_normal_damping_J", "dissipated_tangential_damping_J", "dissipated_friction_J",
@@ -36,7 +37,8 @@ std::vector<std::string> with_energy_columns(const S& s, std::vector<std::string
 
 /// The account's values in the order of energy_columns().
 inline std::vector<double> energy_values(const EnergyAccount& a) {
-  std::vector<double> v = a.wall_work;
+  std::vector<double> v = {a.time};
+  v.insert(v.end(), a.wall_work.begin(), a.wall_work.end());
   v.insert(v.end(), {a.prescribed_work, a.gravity_work, a.work_in(), a.kinetic, a.rotational, a.bond,
                      a.contact_normal, a.contact_tangential, a.bond_damage, a.contact_normal_damping,
                      a.contact_tangential_damping, a.friction, a.friction_unstored, a.residual()});
@@ -51,6 +53,7 @@ inline constexpr long long energy_row_stride = 10;
 struct EnergyWatch {
   double max_abs_residual = 0.0;  ///< [J]
   double at_time = 0.0;           ///< when it was reached [s]
+  std::vector<double> last;       ///< the last computed row's values
 
   void update(const EnergyAccount& a) {
     if (std::abs(a.residual()) > max_abs_residual) {
@@ -58,24 +61,31 @@ struct EnergyWatch {
       at_time = a.time;
     }
   }
-  /// A CSV row: `row` followed by the account's values now, or by NaN when
-  /// `compute` is false (the account costs about two steps' time, so the
-  /// drivers compute it on one row in ten).
+  /// A CSV row: `row` followed by the account's values, computed now when
+  /// `compute` is true, else those of the last computed row (the account
+  /// costs about two steps' time, so the drivers compute it on one row in
+  /// energy_row_stride; `energy_time_s` says when it was computed).
   template <class S>
   std::vector<double> row(const S& s, std::vector<double> row, bool compute) {
-    if (!compute) {
-      row.resize(row.size() + energy_columns(s).size(), std::nan(""));
-      return row;
+    if (compute || last.empty()) {
+      const EnergyAccount a = s.energy_account();
+      update(a);
+      last = energy_values(a);
     }
-    const EnergyAccount a = s.energy_account();
-    update(a);
-    const auto v = energy_values(a);
-    row.insert(row.end(), v.begin(), v.end());
+    row.insert(row.end(), last.begin(), last.end());
     return row;
   }
-  std::vector<double> numbers() const { return {max_abs_residual, at_time}; }
+  /// What a checkpoint must keep (Record::put_numbers), and its inverse.
+  std::vector<double> numbers() const {
+    std::vector<double> v = {max_abs_residual, at_time};
+    v.insert(v.end(), last.begin(), last.end());
+    return v;
+  }
   void restore(const std::vector<double>& v) {
-    if (v.size() == 2) max_abs_residual = v[0], at_time = v[1];
+    if (v.size() < 2) return;
+    max_abs_residual = v[0];
+    at_time = v[1];
+    last.assign(v.begin() + 2, v.end());
   }
 
   /// Final values of every column, the max |residual| and its ratio to the
