@@ -59,7 +59,7 @@ S* make_solver(double compression) {
   const pdem::Scene scene = dc_scene();
   pdem::SolverConfig cfg;
   cfg.quiet = true;
-  auto* s = new S(scene, Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(kH, 3.0)), cfg);
+  auto* s = new S(scene, Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(kH, 3.0), pdem::SofteningRule::energy_equivalent), cfg);
   s->set_displacement([compression](const pdem::Vec3d& X) { return pdem::Vec3d(-compression * X); });
   return s;
 }
@@ -109,7 +109,7 @@ Dem& dem(Kind kind) {
   pdem::SolverConfig cfg;
   cfg.quiet = true;
   cfg.contact.filter_candidates = kind != Kind::unfiltered;
-  d->solver = std::make_unique<DemSolver>(scene, Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(kH, 3.0)), cfg);
+  d->solver = std::make_unique<DemSolver>(scene, Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(kH, 3.0), pdem::SofteningRule::energy_equivalent), cfg);
   DemSolver& s = *d->solver;
   if (kind == Kind::fragmented)
     for (auto& h : s.bond_history()) h = Law::broken_history();

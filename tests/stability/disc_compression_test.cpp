@@ -30,7 +30,7 @@ TEST_CASE("50 % compression of a disc between rigid walls: no NaN, no node throu
   SolverConfig cfg;
   cfg.quiet = true;
   cfg.gravity = Vec3d(0, 0, -9.81);
-  PdDem s(scene, Law::from_material(4.5e6, 18e3, 12.0, Horizon(h)), cfg);
+  PdDem s(scene, Law::from_material(4.5e6, 18e3, 12.0, Horizon(h), SofteningRule::energy_equivalent), cfg);
   // Walls touching the outermost node spheres, each moving in at 0.05 m/s
   // (the paper's stack rate) until the gap is half the diameter.
   double ztop = -1e9, zbot = 1e9;

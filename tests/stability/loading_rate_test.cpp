@@ -34,7 +34,7 @@ Outcome pull(double rate) {
   scene.add_body(Box(Vec3d::Zero(), Vec3d(L, 4 * h, 4 * h)), Material{}, "bar");
   SolverConfig cfg;
   cfg.quiet = true;
-  Solver<Law> s(scene, Law::from_material(4.5e6, 18e3, 12.0, Horizon(h)), cfg);
+  Solver<Law> s(scene, Law::from_material(4.5e6, 18e3, 12.0, Horizon(h), SofteningRule::energy_equivalent), cfg);
   const auto held = s.select([](const Vec3d& X) { return X.x() < 2 * h; });
   const auto pulled = s.select([](const Vec3d& X) { return X.x() > L - 2 * h; });
   s.prescribe_velocity(held, Vec3d::Zero());
