@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Stage "resume" of .ci/run: checkpoint and restart of the two paper drivers
-# (issue 5, section 4; examples/common/restart.hpp), at a tiny resolution
+# (issue 5, section 4; examples/support/restart.hpp), at a tiny resolution
 # (8: 208 nodes and 416 steps for dc_test, 624 nodes and 457 steps for the
 # stack), one thread:
 #

@@ -1,9 +1,14 @@
-# Examples: every examples/<name>.cpp and every examples/<name>/main.cpp
-# (plus the other *.cpp beside it) becomes the executable <name>, built into
+# Examples: every examples/<name>.cpp, every examples/paper/<name>.cpp (the
+# source paper's scenes) and every examples/<name>/main.cpp (plus the other
+# *.cpp beside it) becomes the executable <name>, built into
 # build/examples/<name>:
 #
-#   examples/dc_test.cpp            ->  build/examples/dc_test
+#   examples/tour.cpp               ->  build/examples/tour
+#   examples/paper/dc_test.cpp      ->  build/examples/dc_test
 #   examples/brazilian/main.cpp     ->  build/examples/brazilian
+#
+# examples/ is on their include path: "support/cli.hpp" (option parsing,
+# progress, checkpoint plumbing of the paper drivers), "paper/scenes.hpp".
 #
 # Linked with pdem::pdem and the warning flags; -march=native with PDEM_NATIVE
 # (default ON) and -fno-math-errno -fno-trapping-math (pdem_vector_math).
@@ -15,11 +20,13 @@ function(pdem_add_example name)
   endif()
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE pdem::pdem pdem_warnings pdem_native pdem_vector_math)
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   set_target_properties(${name} PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
 endfunction()
 
-file(GLOB pdem_example_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+file(GLOB pdem_example_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/paper/*.cpp")
 list(SORT pdem_example_files)
 foreach(pdem_src IN LISTS pdem_example_files)
   get_filename_component(pdem_name "${pdem_src}" NAME_WLE)
@@ -27,6 +34,7 @@ foreach(pdem_src IN LISTS pdem_example_files)
 endforeach()
 
 file(GLOB pdem_example_mains CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*/main.cpp")
+list(FILTER pdem_example_mains EXCLUDE REGEX "/(paper|support)/main\\.cpp$")
 list(SORT pdem_example_mains)
 foreach(pdem_main IN LISTS pdem_example_mains)
   get_filename_component(pdem_dir "${pdem_main}" DIRECTORY)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Resolution study of the DC test: runs examples/dc_test at several
+"""Resolution study of the DC test: runs examples/paper/dc_test at several
 resolutions (nodes across the 50 mm diameter), one after the other, and
 tabulates what each buys: peak tensile stress, axial strain at the peak and
 wall time, against the paper (experiments 12-15 kPa, peak near 2.6 %).

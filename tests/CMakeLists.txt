@@ -46,7 +46,7 @@ foreach(pdem_src IN LISTS pdem_test_sources)
   add_executable(${pdem_name} "${pdem_src}")
   target_link_libraries(${pdem_name} PRIVATE
     pdem::pdem pdem_doctest_main doctest::doctest pdem_warnings pdem_sanitize)
-  # tests/scenes/ check the example drivers' scene builders (examples/common/).
+  # tests/scenes/ check the paper drivers' scene builders (examples/paper/scenes.hpp).
   if(pdem_src MATCHES "^scenes/")
     target_include_directories(${pdem_name} PRIVATE "${PROJECT_SOURCE_DIR}/examples")
   endif()

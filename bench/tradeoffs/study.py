@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The accuracy-cost frontier of the DC test (issue 5, section 2).
 
-Runs examples/dc_test over the knobs a user can turn -- resolution, time
+Runs examples/paper/dc_test over the knobs a user can turn -- resolution, time
 step, loading rate, precision, micromodulus calibration and corrections,
 quasi-static acceleration (local damping, adaptive dynamic relaxation) --
 one at a time around a base setting and in the combinations that matter,

@@ -9,6 +9,7 @@
 
 #include <pdem/geometry/shapes.hpp>
 #include <pdem/geometry/polygon.hpp>
+#include <pdem/geometry/lattice_anchored.hpp>
 #include <pdem/scene/material.hpp>
 #include <pdem/scene/scene.hpp>
 
@@ -23,6 +24,7 @@
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/velocity_verlet.hpp>
 #include <pdem/integrate/adaptive_dynamic_relaxation.hpp>
+#include <pdem/integrate/local_damping.hpp>
 
 #include <pdem/contact/no_contact.hpp>
 #include <pdem/contact/wall.hpp>
@@ -30,6 +32,7 @@
 #include <pdem/contact/contact_engine.hpp>
 
 #include <pdem/solver.hpp>
+#include <pdem/observe/observables.hpp>
 
 #include <pdem/io/csv.hpp>
 #include <pdem/io/pvd.hpp>
@@ -37,3 +40,4 @@
 #include <pdem/io/plot.hpp>
 #include <pdem/io/recorder.hpp>
 #include <pdem/io/checkpoint.hpp>
+#include <pdem/io/checkpoint_schedule.hpp>

@@ -164,3 +164,38 @@ TEST_CASE("checkpoint: an adaptive dynamic relaxation run resumes bitwise (the f
   CHECK(b.integrator().residual() == a.integrator().residual());
   check_same_state(a, b);
 }
+
+TEST_CASE("checkpoint: read_checkpoint_user returns the user bytes without a solver, after the same verification as load_checkpoint") {
+  const double h = 0.05 / 12;
+  const auto scene = bar_scene(h);
+  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h), pdem::SofteningRule::paper);
+  S a(scene, law);
+  a.run(5);
+  const auto file = scratch("user.ckpt");
+  const std::string user("driver record\n\0with a NUL", 25);
+  pdem::io::save_checkpoint(a, file, user);
+  CHECK(pdem::io::read_checkpoint_user(file) == user);
+  S b(scene, law);
+  CHECK(pdem::io::load_checkpoint(b, file) == user);
+  pdem::io::save_checkpoint(a, file);
+  CHECK(pdem::io::read_checkpoint_user(file).empty());
+
+  // One flipped byte anywhere: refused by the checksum, as by load_checkpoint.
+  pdem::io::save_checkpoint(a, file, user);
+  std::FILE* f = std::fopen(file.string().c_str(), "r+b");
+  REQUIRE(f);
+  std::fseek(f, -20, SEEK_END);
+  const int c = std::fgetc(f);
+  std::fseek(f, -20, SEEK_END);
+  std::fputc(c ^ 0x01, f);
+  std::fclose(f);
+  CHECK_THROWS_WITH(pdem::io::read_checkpoint_user(file), doctest::Contains("corrupt (checksum mismatch)"));
+
+  // A format-1 file (the length before the user bytes) is named as such.
+  const auto old = scratch("v1.ckpt");
+  std::FILE* g = std::fopen(old.string().c_str(), "wb");
+  REQUIRE(g);
+  std::fwrite("PDEMCKP1 and the rest of an old checkpoint", 1, 42, g);
+  std::fclose(g);
+  CHECK_THROWS_WITH(pdem::io::read_checkpoint_user(old), doctest::Contains("format 1"));
+}

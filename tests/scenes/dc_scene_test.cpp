@@ -3,7 +3,7 @@
 // pre-crack where the paper puts it (15 mm, 45 degrees to the horizontal,
 // through the centre and the whole thickness), checked against a crossing
 // test written here independently of pdem::Polygon.
-#include "common/scenes.hpp"
+#include "paper/scenes.hpp"
 
 #include <pdem/pdem.hpp>
 

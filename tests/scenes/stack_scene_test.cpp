@@ -2,7 +2,7 @@
 // DC disc in lower, middle and upper layers between z = 0 and z = 150 mm;
 // node counts against the analytic volume, disc centres, touching but not
 // overlapping neighbours, walls tangent to the node spheres.
-#include "common/scenes.hpp"
+#include "paper/scenes.hpp"
 
 #include <pdem/pdem.hpp>
 

@@ -90,7 +90,42 @@ private:
   std::size_t m_pos = 0;
 };
 
-inline constexpr char checkpoint_magic[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', '1'};
+/// Format 2: ... state ..., user bytes, their length (u64), checksum (u64).
+/// The length follows the user bytes, so read_checkpoint_user() finds them
+/// from the end of the file without a solver. Format 1 (before 0.1.x) held
+/// the length before the user bytes.
+inline constexpr char checkpoint_magic[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', '2'};
+inline constexpr char checkpoint_magic_v1[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', '1'};
+
+/// The whole file `path`, its magic and checksum verified: the one place a
+/// checkpoint's integrity is checked. Throws std::runtime_error naming the
+/// file and the reason (missing, not a checkpoint, older format, corrupt).
+inline std::vector<char> read_verified(const std::filesystem::path& path) {
+  const std::string p = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("pdem: cannot open checkpoint '" + p + "'");
+  std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t m = sizeof checkpoint_magic;
+  if (buf.size() >= m && std::memcmp(buf.data(), checkpoint_magic_v1, m) == 0)
+    throw std::runtime_error("pdem: checkpoint '" + p + "' is in format 1 (an older pdem); this pdem reads format 2");
+  if (buf.size() < m + 16 || std::memcmp(buf.data(), checkpoint_magic, m) != 0)
+    throw std::runtime_error("pdem: '" + p + "' is not a pdem checkpoint (bad magic)");
+  Fnv1a sum;
+  sum.add(buf.data(), buf.size() - 8);
+  std::uint64_t stored;
+  std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
+  if (stored != sum.h) throw std::runtime_error("pdem: checkpoint '" + p + "' is corrupt (checksum mismatch)");
+  return buf;
+}
+
+/// Length of the user bytes of a verified checkpoint buffer.
+inline std::uint64_t user_size(const std::vector<char>& buf, const std::string& path) {
+  std::uint64_t n;
+  std::memcpy(&n, buf.data() + buf.size() - 16, 8);
+  if (n > buf.size() - 16 - sizeof checkpoint_magic)
+    throw std::runtime_error("pdem: checkpoint '" + path + "' is malformed (user bytes longer than the file)");
+  return n;
+}
 
 /// Hash of what defines the discretisation: node count, reference
 /// positions, families. A checkpoint of another scene is rejected.
@@ -137,8 +172,8 @@ void save_checkpoint(const S& s, const std::filesystem::path& path, const std::s
   out.vec(st.fix);
   out.vec(s.bond_history());
   if constexpr (requires(detail::Out& o) { s.save_extra(o); }) s.save_extra(out);
-  out.pod(std::uint64_t(user.size()));
   out.raw(user.data(), user.size());
+  out.pod(std::uint64_t(user.size()));
   detail::Fnv1a sum;
   sum.add(buf.data(), buf.size());
   out.pod(sum.h);
@@ -160,20 +195,8 @@ void save_checkpoint(const S& s, const std::filesystem::path& path, const std::s
 /// std::runtime_error saying why. @return the `user` bytes saved with it.
 template <class S>
 std::string load_checkpoint(S& s, const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("pdem: cannot open checkpoint '" + path.string() + "'");
-  std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<char> buf = detail::read_verified(path);
   const std::string p = path.string();
-  if (buf.size() < sizeof(detail::checkpoint_magic) + 8 ||
-      std::memcmp(buf.data(), detail::checkpoint_magic, sizeof detail::checkpoint_magic) != 0)
-    throw std::runtime_error("pdem: '" + p + "' is not a pdem checkpoint (bad magic)");
-  {
-    detail::Fnv1a sum;
-    sum.add(buf.data(), buf.size() - 8);
-    std::uint64_t stored;
-    std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
-    if (stored != sum.h) throw std::runtime_error("pdem: checkpoint '" + p + "' is corrupt (checksum mismatch)");
-  }
   detail::In r(buf, p);
   char magic[8];
   r.raw(magic, 8);
@@ -198,9 +221,10 @@ std::string load_checkpoint(S& s, const std::filesystem::path& path) {
   r.vec(st.fix, n, "the prescribed dofs");
   r.vec(s.bond_history(), s.num_bonds(), "the bond history");
   if constexpr (requires(detail::In& i) { s.load_extra(i); }) s.load_extra(r);
-  const auto nu = r.pod<std::uint64_t>();
+  const auto nu = detail::user_size(buf, p);
   std::string user(nu, '\0');
   r.raw(user.data(), nu);
+  r.pod<std::uint64_t>();
   if (r.pos() + 8 != buf.size()) throw std::runtime_error("pdem: checkpoint '" + p + "' has trailing data");
   s.set_clock(step, time);
   s.set_time_step(dt);
@@ -210,24 +234,16 @@ std::string load_checkpoint(S& s, const std::filesystem::path& path) {
   return user;
 }
 
-}  // namespace pdem::io
-
-#include <csignal>
-
-namespace pdem::io {
-
-namespace detail {
-inline volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" inline void pdem_stop_handler(int sig) { g_stop_signal = sig; }
-}  // namespace detail
-
-/// Installs SIGINT and SIGTERM handlers that only set a flag, so a driver
-/// can finish its step, write a checkpoint and exit cleanly.
-inline void install_stop_handlers() {
-  std::signal(SIGINT, detail::pdem_stop_handler);
-  std::signal(SIGTERM, detail::pdem_stop_handler);
+/// The `user` bytes saved with the checkpoint `path` (save_checkpoint's
+/// last argument), read without a solver after the same verification as
+/// load_checkpoint (magic, format, checksum): a driver can read its own
+/// record, e.g. the options a run was started with, before it builds the
+/// solver, and a corrupt file is refused before any output is touched.
+/// Throws std::runtime_error naming the file and the reason.
+inline std::string read_checkpoint_user(const std::filesystem::path& path) {
+  const std::vector<char> buf = detail::read_verified(path);
+  const auto n = detail::user_size(buf, path.string());
+  return std::string(buf.data() + buf.size() - 16 - n, n);
 }
-/// The signal received since install_stop_handlers() (0 = none).
-inline int stop_requested() noexcept { return int(detail::g_stop_signal); }
 
 }  // namespace pdem::io

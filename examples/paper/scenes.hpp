@@ -17,21 +17,6 @@
 
 namespace pdem::examples {
 
-/// A cylinder whose node lattice is shifted by half a spacing along the axes
-/// where the extent holds an odd number of spacings, so every extent of n
-/// spacings holds exactly n node layers, symmetric about the centre, and no
-/// node centre ever lies on the boundary (which would make the node count
-/// depend on round-off).
-struct LatticeCylinder {
-  Cylinder cylinder;   ///< the body's shape
-  Vec3d lattice_anchor;  ///< where the lattice is centred [m]
-
-  bool contains(const Vec3d& p) const { return cylinder.contains(p); }
-  Aabb bounds() const { return cylinder.bounds(); }
-  Vec3d anchor() const { return lattice_anchor; }
-};
-static_assert(Shape<LatticeCylinder>);
-
 /// Geometry of the paper's disc specimen (MODEL.md 5.1).
 struct DiscGeometry {
   double diameter = 0.050;   ///< D [m]
@@ -52,15 +37,9 @@ struct DiscGeometry {
 
   /// The disc centred at `centre`, axis along y, on a lattice that puts
   /// exactly round(D/h) layers across the diameter and round(t/h) across the
-  /// thickness.
-  LatticeCylinder shape(const Vec3d& centre) const {
-    const double hh = h();
-    auto shift = [hh](double extent) {
-      const long n = std::lround(extent / hh);
-      return (n % 2 != 0) ? 0.5 * hh : 0.0;
-    };
-    const Vec3d a = centre + Vec3d(shift(diameter), shift(thickness), shift(diameter));
-    return {Cylinder(centre, Vec3d::UnitY(), 0.5 * diameter, thickness), a};
+  /// thickness (pdem::lattice_centred).
+  LatticeAnchored<Cylinder> shape(const Vec3d& centre) const {
+    return lattice_centred(Cylinder(centre, Vec3d::UnitY(), 0.5 * diameter, thickness), h());
   }
 };
 

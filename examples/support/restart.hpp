@@ -1,7 +1,9 @@
 #pragma once
 /// Checkpoint and restart of the example drivers (issue 5, "long runs lose
-/// nothing"): the options, the signal handling and the bookkeeping that
-/// dc_test and crushable_stack share.
+/// nothing"): the options and the bookkeeping that dc_test and
+/// crushable_stack share. When to checkpoint and the signal handlers are
+/// the library's (pdem/io/checkpoint_schedule.hpp), and so is reading the
+/// driver's record back (io::read_checkpoint_user).
 ///
 ///   --checkpoint-every N     a checkpoint every N steps (0: off)
 ///   --checkpoint-minutes M   a checkpoint every M minutes of wall time (0: off)
@@ -11,7 +13,8 @@
 ///
 /// SIGINT and SIGTERM (Ctrl-C, `kill`, a batch system's time limit) finish
 /// the current step, write a checkpoint, and exit with 128 + the signal
-/// number after saying how to resume; a second signal kills at once.
+/// number after saying how to resume; a second signal kills at once
+/// (io::StopSignals).
 ///
 /// The checkpoint is one file, DIR/checkpoint.pdem, replaced atomically
 /// (pdem::io::save_checkpoint: the full solver state, verified by a
@@ -44,6 +47,7 @@
 #include "outputs.hpp"
 
 #include <pdem/io/checkpoint.hpp>
+#include <pdem/io/checkpoint_schedule.hpp>
 
 #include <algorithm>
 #include <charconv>
@@ -377,35 +381,14 @@ namespace restart_detail {
 
 inline constexpr char record_magic[8] = {'P', 'D', 'E', 'M', 'R', 'U', 'N', '1'};
 
-/// The user bytes of a driver checkpoint: the encoded record, its length
-/// and a magic, so the record can be found from the end of the file
-/// without rebuilding the solver (--resume reads the options first).
-inline std::string wrap_record(const Record& r) {
-  std::string s = r.encode();
-  const std::uint64_t n = s.size();
-  s.append(reinterpret_cast<const char*>(&n), sizeof n);
-  s.append(record_magic, sizeof record_magic);
-  return s;
-}
+/// The user bytes of a driver checkpoint: the encoded record and a magic
+/// that says a pdem example driver wrote it.
+inline std::string wrap_record(const Record& r) { return r.encode() + std::string(record_magic, sizeof record_magic); }
 
 inline Record unwrap_record(std::string_view user, const std::string& where) {
-  if (user.size() < 16 || std::memcmp(user.data() + user.size() - 8, record_magic, 8) != 0)
+  if (user.size() < 8 || std::memcmp(user.data() + user.size() - 8, record_magic, 8) != 0)
     throw std::runtime_error("checkpoint '" + where + "' was not written by a pdem example driver (no driver record)");
-  std::uint64_t n = 0;
-  std::memcpy(&n, user.data() + user.size() - 16, 8);
-  if (n != user.size() - 16) throw std::runtime_error("the driver record of checkpoint '" + where + "' is malformed");
-  return Record::decode(user.substr(0, user.size() - 16), where);
-}
-
-/// The second SIGINT/SIGTERM kills at once (e.g. when a checkpoint hangs on
-/// a full disk); the first only sets pdem's stop flag.
-extern "C" inline void restart_stop_handler(int sig) {
-  if (io::detail::g_stop_signal != 0) {
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-    return;
-  }
-  io::detail::g_stop_signal = sig;
+  return Record::decode(user.substr(0, user.size() - 8), where);
 }
 
 inline std::string shell_quote(const std::string& s) {
@@ -419,35 +402,15 @@ inline std::string shell_quote(const std::string& s) {
 
 }  // namespace restart_detail
 
-/// Reads the driver record of the checkpoint `path` without a solver: the
-/// whole file is verified (magic, checksum) first, so a corrupt or
-/// truncated checkpoint is refused before any output is touched.
+/// Reads the driver record of the checkpoint `path` without a solver
+/// (io::read_checkpoint_user: the whole file is verified first, so a
+/// corrupt or truncated checkpoint is refused before any output is touched).
 inline Record read_checkpoint_record(const std::filesystem::path& path) {
-  const std::string p = path.string();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
-    throw std::runtime_error("no checkpoint '" + p + "' to resume from (the run wrote none yet, or --resume names "
-                             "another directory than the run's --out)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open checkpoint '" + p + "'");
-  const std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (buf.size() < sizeof io::detail::checkpoint_magic + 8 ||
-      std::memcmp(buf.data(), io::detail::checkpoint_magic, sizeof io::detail::checkpoint_magic) != 0)
-    throw std::runtime_error("'" + p + "' is not a pdem checkpoint (bad magic)");
-  io::detail::Fnv1a sum;
-  sum.add(buf.data(), buf.size() - 8);
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
-  if (stored != sum.h)
-    throw std::runtime_error("checkpoint '" + p + "' is corrupt (checksum mismatch): it cannot be resumed from");
-  // The user bytes end just before the checksum; their length is inside.
-  const std::string_view body(buf.data(), buf.size() - 8);
-  if (body.size() < 16) throw std::runtime_error("checkpoint '" + p + "' is truncated");
-  std::uint64_t n = 0;
-  std::memcpy(&n, body.data() + body.size() - 16, 8);
-  if (std::memcmp(body.data() + body.size() - 8, restart_detail::record_magic, 8) != 0 || n + 24 > body.size())
-    throw std::runtime_error("checkpoint '" + p + "' was not written by a pdem example driver (no driver record)");
-  return restart_detail::unwrap_record(body.substr(body.size() - 16 - n), p);
+    throw std::runtime_error("no checkpoint '" + path.string() + "' to resume from (the run wrote none yet, or "
+                             "--resume names another directory than the run's --out)");
+  return restart_detail::unwrap_record(io::read_checkpoint_user(path), path.string());
 }
 
 /// For --resume: replaces the options parsed from the command line by those
@@ -528,17 +491,10 @@ public:
   Checkpointer(std::string program, const RestartOptions& opt, std::filesystem::path dir, OptionValues options,
                std::string argv0)
       : m_program(std::move(program)), m_opt(opt), m_dir(std::move(dir)), m_options(std::move(options)),
-        m_argv0(std::move(argv0)), m_last(clock::now()) {
-    std::signal(SIGINT, restart_detail::restart_stop_handler);
-    std::signal(SIGTERM, restart_detail::restart_stop_handler);
-  }
+        m_argv0(std::move(argv0)),
+        m_when({.every_steps = opt.every, .every_minutes = opt.minutes, .stop_after_steps = opt.stop_after}) {}
   Checkpointer(const Checkpointer&) = delete;
   Checkpointer& operator=(const Checkpointer&) = delete;
-  /// Signals kill again once the run is over (e.g. during the final plots).
-  ~Checkpointer() {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
-  }
 
   bool resuming() const noexcept { return !m_opt.resume.empty(); }
   std::filesystem::path path() const { return checkpoint_file(m_dir); }
@@ -569,7 +525,7 @@ public:
       std::filesystem::resize_file(f, size, ec);  // drop the rows after the checkpoint
       if (ec) throw std::runtime_error("cannot cut '" + f.string() + "' back to the checkpoint: " + ec.message());
     }
-    m_start = s.step_count();
+    m_when.restart_at(s.step_count());
     if (rec.text("pdem_version") != version_string)
       std::printf("%s: note: the checkpoint was written by pdem %s, this is %s: the continuation may differ from an "
                   "uninterrupted run\n",
@@ -588,15 +544,10 @@ public:
   /// stopped().
   template <class S, class F>
   bool before_step(const S& s, F&& counters) {
-    const long long step = s.step_count(), done = step - m_start;
-    const bool signalled = io::stop_requested() != 0;
-    const bool stop_after = m_opt.stop_after > 0 && done >= m_opt.stop_after;
-    const bool periodic = done > 0 && m_opt.every > 0 && step % m_opt.every == 0;
-    const bool timed = done > 0 && m_opt.minutes > 0.0 &&
-                       std::chrono::duration<double>(clock::now() - m_last).count() >= 60.0 * m_opt.minutes;
-    if (!(signalled || stop_after || periodic || timed)) return false;
+    const io::CheckpointReason why = m_when.due(s.step_count());
+    if (why == io::CheckpointReason::none) return false;
     save(s, counters);
-    m_stop = signalled ? io::stop_requested() : stop_after ? -1 : 0;
+    m_stop = why == io::CheckpointReason::signal ? io::stop_requested() : why == io::CheckpointReason::stop_after ? -1 : 0;
     return m_stop != 0;
   }
 
@@ -622,7 +573,7 @@ public:
     }
     counters(r);
     io::save_checkpoint(s, path(), restart_detail::wrap_record(r));
-    m_last = clock::now();
+    m_when.written();
     ++m_written;
   }
 
@@ -648,15 +599,15 @@ public:
   long long written() const noexcept { return m_written; }
 
 private:
-  using clock = std::chrono::steady_clock;
+  io::StopSignals m_signals;  // SIGINT/SIGTERM stop the run while the Checkpointer lives
   std::string m_program;
   RestartOptions m_opt;
   std::filesystem::path m_dir;
   OptionValues m_options;
   std::string m_argv0;
   std::vector<std::filesystem::path> m_files;
-  clock::time_point m_last;
-  long long m_start = 0, m_written = 0;
+  io::CheckpointSchedule m_when;
+  long long m_written = 0;
   int m_stop = 0;
 };
 

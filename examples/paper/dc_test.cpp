@@ -17,12 +17,11 @@
 /// dc_peak_peak.vtu (state at the peak tensile stress), damage_<tag>.png and
 /// softening_<tag>.png (mid-plane y = 0), summary.json.
 
-#include "common/driver.hpp"
-#include "common/local_damping.hpp"
-#include "common/outputs.hpp"
-#include "common/progress.hpp"
-#include "common/restart.hpp"
-#include "common/scenes.hpp"
+#include "support/driver.hpp"
+#include "support/outputs.hpp"
+#include "support/progress.hpp"
+#include "support/restart.hpp"
+#include "paper/scenes.hpp"
 
 #include <pdem/io/csv.hpp>
 #include <pdem/io/plot.hpp>
@@ -64,7 +63,7 @@ struct DcOptions {
   bool surface_correction = false;  ///< volume-method surface correction (MODEL.md 4a)
   std::string integrator = "verlet";  ///< verlet, or adr (adaptive dynamic relaxation, MODEL.md 4)
   double damping = 0.0;             ///< Cundall local damping coefficient of the Verlet kicks [-]
-  RestartOptions restart;           ///< checkpoints, --resume (common/restart.hpp)
+  RestartOptions restart;           ///< checkpoints, --resume (support/restart.hpp)
 };
 
 /// The paper's snapshot strains (Figure 5) [-].
@@ -178,7 +177,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     const auto png = out / ("damage_" + tag + ".png");
     write_section_png(png, take_section(s, section_nodes, phi, frame), title, "damage [-]", 0.0, 1.0, h);
     const auto soft_png = out / ("softening_" + tag + ".png");
-    write_section_png(soft_png, take_section(s, section_nodes, softening(s), frame),
+    write_section_png(soft_png, take_section(s, section_nodes, observe::mean_bond_damage(s), frame),
                       "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
                       h);
     Json e = Json::object();
@@ -205,7 +204,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   auto write_peak = [&] {
     replace_snapshot(s, out, "dc_peak", "peak");
     peak_section = take_section(s, section_nodes, s.damage(), frame);
-    peak_softening = take_section(s, section_nodes, softening(s), frame);
+    peak_softening = take_section(s, section_nodes, observe::mean_bond_damage(s), frame);
     peak_snap_strain = strain();
     peak_snap_stress = load() / area;
     last_peak_write = s.step_count();
@@ -296,7 +295,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   write_summary("running", wall_time());
   if (!ck.resuming()) {
     rec.record();
-    curve.row(0.0, load() / area, load(), double(precrack_broken) / double(s.num_bonds()), kinetic_energy(s), 0.0,
+    curve.row(0.0, load() / area, load(), double(precrack_broken) / double(s.num_bonds()), observe::kinetic_energy(s), 0.0,
               load_lower());
     snapshot("initial", "damage at the start (the pre-crack)");
   }
@@ -356,8 +355,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
 
     const double P = load(), sig = P / area;
     last_sigma = sig;
-    const long long broken = broken_bonds(s, 0, s.num_nodes());
-    curve.row(eps, sig, P, double(broken) / double(s.num_bonds()), kinetic_energy(s), s.time(), load_lower());
+    const long long broken = observe::broken_bonds(s, 0, s.num_nodes());
+    curve.row(eps, sig, P, double(broken) / double(s.num_bonds()), observe::kinetic_energy(s), s.time(), load_lower());
     if (k % series_every == 0 || k == n_steps) rec.record();
 
     if (sig > peak) {

@@ -26,11 +26,11 @@
 /// before the first crack) with sigma_xx/sigma_yy mid-plane PNGs, and
 /// summary.json (which object cracks first, at what displacement).
 
-#include "common/driver.hpp"
-#include "common/outputs.hpp"
-#include "common/progress.hpp"
-#include "common/restart.hpp"
-#include "common/scenes.hpp"
+#include "support/driver.hpp"
+#include "support/outputs.hpp"
+#include "support/progress.hpp"
+#include "support/restart.hpp"
+#include "paper/scenes.hpp"
 
 #include <pdem/io/csv.hpp>
 #include <pdem/io/plot.hpp>
@@ -61,7 +61,7 @@ struct StackOptions {
   RunOptions run;
   double travel = 0.050;            ///< top wall travel [m] (paper: 150 -> 100 mm)
   double crack_threshold = 0.001;   ///< broken-bond fraction that defines "cracked" [-]
-  RestartOptions restart;           ///< checkpoints, --resume (common/restart.hpp)
+  RestartOptions restart;           ///< checkpoints, --resume (support/restart.hpp)
 };
 
 /// The paper's snapshot displacements (Figure 7) [m].
@@ -117,10 +117,10 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   std::vector<long long> body_bonds(nb), body_broken(nb, 0), core_bonds(nb), core_broken(nb, 0);
   std::vector<std::vector<index_t>> core(nb);  // nodes within D/4 of the disc's centre height
   for (std::size_t b = 0; b < nb; ++b) {
-    body_bonds[b] = bond_count(s, std::size_t(bodies[b].first), std::size_t(bodies[b].count));
+    body_bonds[b] = observe::bond_count(s, std::size_t(bodies[b].first), std::size_t(bodies[b].count));
     for (index_t i = bodies[b].first; i < bodies[b].first + bodies[b].count; ++i)
       if (std::abs(double(s.state().X.z[std::size_t(i)]) - st.centres[b].z()) <= 0.25 * D) core[b].push_back(i);
-    core_bonds[b] = bond_count_of(s, core[b]);
+    core_bonds[b] = observe::bond_count_of(s, core[b]);
   }
 
   auto top_force = [&] { return -s.wall_force(top).dot(Vec3d(0.0, 0.0, -1.0)); };
@@ -128,8 +128,8 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   auto displacement = [&] { return s.wall_displacement(top); };
   auto count_broken = [&] {
     for (std::size_t b = 0; b < nb; ++b) {
-      body_broken[b] = broken_bonds(s, std::size_t(bodies[b].first), std::size_t(bodies[b].count));
-      core_broken[b] = broken_bonds_of(s, core[b]);
+      body_broken[b] = observe::broken_bonds(s, std::size_t(bodies[b].first), std::size_t(bodies[b].count));
+      core_broken[b] = observe::broken_bonds_of(s, core[b]);
     }
   };
   auto fraction = [&](std::size_t b) { return double(body_broken[b]) / double(std::max<long long>(1, body_bonds[b])); };
@@ -166,7 +166,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     std::vector<double> r = {displacement(), top_force(), bottom_force()};
     for (std::size_t b = 0; b < nb; ++b) r.push_back(fraction(b));
     for (std::size_t b = 0; b < nb; ++b) r.push_back(core_fraction(b));
-    r.insert(r.end(), {kinetic_energy(s), s.time(), double(s.num_contacts())});
+    r.insert(r.end(), {observe::kinetic_energy(s), s.time(), double(s.num_contacts())});
     curve.row(std::span<const double>(r));
   };
 
@@ -178,7 +178,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     const auto png = out / ("damage_" + tag + ".png");
     write_section_png(png, take_section(s, section_nodes, s.damage(), frame), title, "damage [-]", 0.0, 1.0, h);
     const auto soft_png = out / ("softening_" + tag + ".png");
-    write_section_png(soft_png, take_section(s, section_nodes, softening(s), frame),
+    write_section_png(soft_png, take_section(s, section_nodes, observe::mean_bond_damage(s), frame),
                       "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
                       h);
     Json e = Json::object();

@@ -1,6 +1,6 @@
 #pragma once
 /// Output helpers shared by the drivers: the mid-plane section image of a
-/// node field, cheap per-body bond counts, and a rolling VTU snapshot.
+/// node field and a rolling VTU snapshot.
 
 #include <pdem/io/plot.hpp>
 #include <pdem/io/recorder.hpp>
@@ -85,82 +85,6 @@ inline bool write_section_png(const std::filesystem::path& png, const Section& s
   o.point_size = 0.0;
   if (!palette.empty()) o.palette = palette;
   return io::write_field_png(png, sec.x, sec.z, sec.value, o);
-}
-
-/// Mean bond damage of each node's family, sum_j d_ij / n_i [-], for a
-/// bond law whose history is the bond damage d (bilinear softening, MODEL.md
-/// 2.2): it shows the softening process zone before any bond breaks, which
-/// the damage index phi (broken bonds only, the paper's definition) cannot.
-template <class S>
-  requires std::floating_point<typename S::history_type>
-std::vector<double> softening(const S& s) {
-  const auto& off = s.families().offsets;
-  const auto& hist = s.bond_history();
-  std::vector<double> d(s.num_nodes(), 0.0);
-  for (std::size_t i = 0; i < d.size(); ++i) {
-    double a = 0.0;
-    for (auto k = off[i]; k < off[i + 1]; ++k) a += double(hist[std::size_t(k)]);
-    const auto n = off[i + 1] - off[i];
-    d[i] = n > 0 ? a / double(n) : 0.0;
-  }
-  return d;
-}
-
-/// Broken directed bonds of the nodes [first, first + count) (cheap: no
-/// energy, unlike Solver::diagnostics()).
-template <class S>
-long long broken_bonds(const S& s, std::size_t first, std::size_t count) {
-  using Law = typename S::law_type;
-  const auto& off = s.families().offsets;
-  const auto& hist = s.bond_history();
-  long long n = 0;
-  const auto k0 = std::size_t(off[first]), k1 = std::size_t(off[first + count]);
-#pragma omp parallel for reduction(+ : n) schedule(static)
-  for (std::size_t k = k0; k < k1; ++k) n += Law::is_broken(hist[k]) ? 1 : 0;
-  return n;
-}
-
-/// Broken directed bonds of the listed nodes.
-template <class S>
-long long broken_bonds_of(const S& s, const std::vector<index_t>& nodes) {
-  using Law = typename S::law_type;
-  const auto& off = s.families().offsets;
-  const auto& hist = s.bond_history();
-  long long n = 0;
-#pragma omp parallel for reduction(+ : n) schedule(static)
-  for (std::size_t q = 0; q < nodes.size(); ++q) {
-    const auto i = std::size_t(nodes[q]);
-    for (auto k = off[i]; k < off[i + 1]; ++k) n += Law::is_broken(hist[std::size_t(k)]) ? 1 : 0;
-  }
-  return n;
-}
-
-/// Directed bonds of the listed nodes.
-template <class S>
-long long bond_count_of(const S& s, const std::vector<index_t>& nodes) {
-  const auto& off = s.families().offsets;
-  long long n = 0;
-  for (index_t i : nodes) n += (long long)(off[std::size_t(i) + 1] - off[std::size_t(i)]);
-  return n;
-}
-
-/// Directed bonds of the nodes [first, first + count).
-template <class S>
-long long bond_count(const S& s, std::size_t first, std::size_t count) {
-  const auto& off = s.families().offsets;
-  return (long long)(off[first + count] - off[first]);
-}
-
-/// Translational kinetic energy [J] (cheap: no bond loop).
-template <class S>
-double kinetic_energy(const S& s) {
-  const auto& st = s.state();
-  double e = 0.0;
-  for (std::size_t i = 0; i < st.size(); ++i) {
-    const double vx = st.v.x[i], vy = st.v.y[i], vz = st.v.z[i];
-    e += 0.5 * double(st.mass[i]) * (vx * vx + vy * vy + vz * vz);
-  }
-  return e;
 }
 
 /// A snapshot series of one frame that is replaced each time: `name.pvd`

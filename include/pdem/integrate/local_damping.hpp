@@ -1,18 +1,17 @@
 #pragma once
 /// Velocity Verlet with Cundall's local (non-viscous) damping, the usual
 /// quasi-static accelerator of DEM codes (PFC, YADE's NewtonIntegrator
-/// `damping`): an integrator policy for pdem::Solver used by the drivers'
-/// `--damping` option and measured in docs/tradeoffs.md.
+/// `damping`): an integrator policy for pdem::Solver (the paper drivers'
+/// `--damping` option; its cost and effect are measured in docs/tradeoffs.md).
 
 #include <pdem/concepts.hpp>
+#include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
-#include <pdem/integrate/velocity_verlet.hpp>
 
 #include <cmath>
 #include <cstdint>
-#include <stdexcept>
 
-namespace pdem::examples {
+namespace pdem {
 
 /// Kick-drift-kick Velocity Verlet whose kicks use the damped acceleration
 /// `a_d = a - alpha |a| sign(v)` per dof (a = f/m + g, v the velocity before
@@ -27,8 +26,9 @@ struct LocalDampingVerlet {
   double alpha = 0.0;  ///< damping coefficient in [0, 1) [-]
 
   LocalDampingVerlet() = default;
+  /// Throws pdem::InvalidArgument unless 0 <= a < 1.
   explicit LocalDampingVerlet(double a) : alpha(a) {
-    if (!(a >= 0.0 && a < 1.0)) throw std::invalid_argument("LocalDampingVerlet: alpha must lie in [0, 1)");
+    detail::require(a >= 0.0 && a < 1.0, "LocalDampingVerlet.alpha", a, "must lie in [0, 1)");
   }
 
   template <class T>
@@ -75,4 +75,4 @@ private:
 static_assert(Integrator<LocalDampingVerlet, NodeState<double>>);
 static_assert(Integrator<LocalDampingVerlet, NodeState<float>>);
 
-}  // namespace pdem::examples
+}  // namespace pdem
