@@ -602,10 +602,10 @@ TEST_CASE("PointData: duplicate and empty field names are rejected")
     std::vector<double> v(3, 0.0);
     pdem::io::PointData<double> frame;
     frame.add_scalar("damage", v);
-    CHECK_THROWS_WITH_AS(frame.add_scalar("damage", v), doctest::Contains("'damage'"), std::runtime_error);
-    CHECK_THROWS_AS(frame.add_vector("damage", v, v, v), std::runtime_error);
-    CHECK_THROWS_AS(frame.add_scalar("Points", v), std::runtime_error);
-    CHECK_THROWS_AS(frame.add_scalar("", v), std::runtime_error);
+    CHECK_THROWS_WITH_AS(frame.add_scalar("damage", v), doctest::Contains("'damage'"), pdem::InvalidArgument);
+    CHECK_THROWS_AS(frame.add_vector("damage", v, v, v), pdem::InvalidArgument);
+    CHECK_THROWS_AS(frame.add_scalar("Points", v), pdem::InvalidArgument);
+    CHECK_THROWS_AS(frame.add_scalar("", v), pdem::InvalidArgument);
 }
 
 TEST_CASE("write_vtu: rewriting replaces the file whole and leaves no temporary")

@@ -72,13 +72,13 @@ public:
   void vec(std::vector<V>& v, std::size_t expected, const char* what) {
     const auto n = pod<std::uint64_t>();
     if (n != expected)
-      throw std::runtime_error("pdem: checkpoint '" + m_path + "' does not match this run: " + what + " has " +
+      throw IoError(m_path, "pdem: checkpoint '" + m_path + "' does not match this run: " + what + " has " +
                                std::to_string(n) + " entries, the solver has " + std::to_string(expected));
     v.resize(n);
     raw(v.data(), n * sizeof(V));
   }
   void raw(void* p, std::size_t n) {
-    if (m_pos + n > m_buf.size()) throw std::runtime_error("pdem: checkpoint '" + m_path + "' is truncated");
+    if (m_pos + n > m_buf.size()) throw IoError(m_path, "pdem: checkpoint '" + m_path + "' is truncated");
     std::memcpy(p, m_buf.data() + m_pos, n);
     m_pos += n;
   }
@@ -98,23 +98,23 @@ inline constexpr char checkpoint_magic[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', 
 inline constexpr char checkpoint_magic_v1[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', '1'};
 
 /// The whole file `path`, its magic and checksum verified: the one place a
-/// checkpoint's integrity is checked. Throws std::runtime_error naming the
+/// checkpoint's integrity is checked. Throws pdem::IoError naming the
 /// file and the reason (missing, not a checkpoint, older format, corrupt).
 inline std::vector<char> read_verified(const std::filesystem::path& path) {
   const std::string p = path.string();
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("pdem: cannot open checkpoint '" + p + "'");
+  if (!in) throw IoError(p, "pdem: cannot open checkpoint '" + p + "'");
   std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::size_t m = sizeof checkpoint_magic;
   if (buf.size() >= m && std::memcmp(buf.data(), checkpoint_magic_v1, m) == 0)
-    throw std::runtime_error("pdem: checkpoint '" + p + "' is in format 1 (an older pdem); this pdem reads format 2");
+    throw IoError(p, "pdem: checkpoint '" + p + "' is in format 1 (an older pdem); this pdem reads format 2");
   if (buf.size() < m + 16 || std::memcmp(buf.data(), checkpoint_magic, m) != 0)
-    throw std::runtime_error("pdem: '" + p + "' is not a pdem checkpoint (bad magic)");
+    throw IoError(p, "pdem: '" + p + "' is not a pdem checkpoint (bad magic)");
   Fnv1a sum;
   sum.add(buf.data(), buf.size() - 8);
   std::uint64_t stored;
   std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
-  if (stored != sum.h) throw std::runtime_error("pdem: checkpoint '" + p + "' is corrupt (checksum mismatch)");
+  if (stored != sum.h) throw IoError(p, "pdem: checkpoint '" + p + "' is corrupt (checksum mismatch)");
   return buf;
 }
 
@@ -123,7 +123,7 @@ inline std::uint64_t user_size(const std::vector<char>& buf, const std::string& 
   std::uint64_t n;
   std::memcpy(&n, buf.data() + buf.size() - 16, 8);
   if (n > buf.size() - 16 - sizeof checkpoint_magic)
-    throw std::runtime_error("pdem: checkpoint '" + path + "' is malformed (user bytes longer than the file)");
+    throw IoError(path, "pdem: checkpoint '" + path + "' is malformed (user bytes longer than the file)");
   return n;
 }
 
@@ -152,7 +152,7 @@ std::uint64_t scene_fingerprint(const S& s) {
 /// dofs, bond history, the clock and, when the solver has them, contact
 /// and wall state (through `s.save_extra(Out&)`), plus `user` bytes (e.g.
 /// the driver's output counters). A crash while writing leaves the previous
-/// checkpoint intact. Throws std::runtime_error naming the path on failure.
+/// checkpoint intact. Throws pdem::IoError naming the path on failure.
 template <class S>
 void save_checkpoint(const S& s, const std::filesystem::path& path, const std::string& user = {}) {
   std::vector<char> buf;
@@ -180,19 +180,19 @@ void save_checkpoint(const S& s, const std::filesystem::path& path, const std::s
 
   const auto tmp = std::filesystem::path(path.string() + ".tmp");
   std::FILE* f = std::fopen(tmp.string().c_str(), "wb");
-  if (!f) throw std::runtime_error("pdem: cannot write checkpoint '" + tmp.string() + "'");
+  if (!f) throw IoError(tmp, "pdem: cannot write checkpoint '" + tmp.string() + "'");
   const bool ok = std::fwrite(buf.data(), 1, buf.size(), f) == buf.size() && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
   std::fclose(f);
-  if (!ok) throw std::runtime_error("pdem: writing checkpoint '" + tmp.string() + "' failed (disk full?)");
+  if (!ok) throw IoError(tmp, "pdem: writing checkpoint '" + tmp.string() + "' failed (disk full?)");
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("pdem: cannot rename checkpoint to '" + path.string() + "': " + ec.message());
+  if (ec) throw IoError(path, "pdem: cannot rename checkpoint to '" + path.string() + "': " + ec.message());
 }
 
 /// Restores the state saved by save_checkpoint into `s`, which must have
 /// been built from the same scene and options. A corrupt, truncated or
 /// mismatched checkpoint (other scene, other precision) is rejected with
-/// std::runtime_error saying why. @return the `user` bytes saved with it.
+/// pdem::IoError saying why. @return the `user` bytes saved with it.
 template <class S>
 std::string load_checkpoint(S& s, const std::filesystem::path& path) {
   const std::vector<char> buf = detail::read_verified(path);
@@ -202,10 +202,10 @@ std::string load_checkpoint(S& s, const std::filesystem::path& path) {
   r.raw(magic, 8);
   const auto scalar = r.pod<std::uint32_t>();
   if (scalar != sizeof(typename S::scalar_type))
-    throw std::runtime_error("pdem: checkpoint '" + p + "' was written in " + (scalar == 4 ? "float" : "double") +
+    throw IoError(p, "pdem: checkpoint '" + p + "' was written in " + (scalar == 4 ? "float" : "double") +
                              " precision; this solver uses " + (sizeof(typename S::scalar_type) == 4 ? "float" : "double"));
   if (r.pod<std::uint64_t>() != detail::scene_fingerprint(s))
-    throw std::runtime_error("pdem: checkpoint '" + p +
+    throw IoError(p, "pdem: checkpoint '" + p +
                              "' belongs to another scene (node positions or families differ: other resolution, "
                              "geometry or horizon?)");
   const auto step = r.pod<std::int64_t>();
@@ -225,7 +225,7 @@ std::string load_checkpoint(S& s, const std::filesystem::path& path) {
   std::string user(nu, '\0');
   r.raw(user.data(), nu);
   r.pod<std::uint64_t>();
-  if (r.pos() + 8 != buf.size()) throw std::runtime_error("pdem: checkpoint '" + p + "' has trailing data");
+  if (r.pos() + 8 != buf.size()) throw IoError(p, "pdem: checkpoint '" + p + "' has trailing data");
   s.set_clock(step, time);
   s.set_time_step(dt);
   // The saved forces are those of the saved state: restarting with them
@@ -239,7 +239,7 @@ std::string load_checkpoint(S& s, const std::filesystem::path& path) {
 /// load_checkpoint (magic, format, checksum): a driver can read its own
 /// record, e.g. the options a run was started with, before it builds the
 /// solver, and a corrupt file is refused before any output is touched.
-/// Throws std::runtime_error naming the file and the reason.
+/// Throws pdem::IoError naming the file and the reason.
 inline std::string read_checkpoint_user(const std::filesystem::path& path) {
   const std::vector<char> buf = detail::read_verified(path);
   const auto n = detail::user_size(buf, path.string());

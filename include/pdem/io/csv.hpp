@@ -14,6 +14,8 @@
 ///                             pdem::io::CsvSeries::Mode::append);
 /// @endcode
 
+#include <pdem/errors.hpp>
+
 #include <pdem/io/detail.hpp>
 
 #include <algorithm>
@@ -48,7 +50,7 @@ public:
     };
 
     /// Opens `path` and writes the header `columns` unless appending to a
-    /// file that already has it. Throws `std::runtime_error` when the file
+    /// file that already has it. Throws `pdem::IoError` when the file
     /// cannot be opened or written (naming the path), when `columns` is
     /// empty or has a name twice, and in append mode when the existing
     /// header differs (naming both headers).
@@ -56,12 +58,12 @@ public:
         : m_path(std::move(path)), m_columns(std::move(columns))
     {
         if (m_columns.empty()) {
-            throw std::runtime_error("pdem::io::CsvSeries(" + detail::quoted(m_path) + "): no columns given");
+            throw IoError(m_path, "pdem::io::CsvSeries(" + detail::quoted(m_path) + "): no columns given");
         }
         for (std::size_t i = 0; i < m_columns.size(); ++i) {
             if (std::find(m_columns.begin() + static_cast<std::ptrdiff_t>(i) + 1, m_columns.end(), m_columns[i]) !=
                 m_columns.end()) {
-                throw std::runtime_error("pdem::io::CsvSeries(" + detail::quoted(m_path) + "): column '" +
+                throw IoError(m_path, "pdem::io::CsvSeries(" + detail::quoted(m_path) + "): column '" +
                                          m_columns[i] + "' is given twice");
             }
         }
@@ -80,7 +82,7 @@ public:
         errno = 0;
         m_out.open(m_path, std::ios::binary | (mode == Mode::append && !write_header ? std::ios::app : std::ios::trunc));
         if (!m_out) {
-            throw std::runtime_error("pdem::io::CsvSeries: cannot open " + detail::quoted(m_path) + " for writing" +
+            throw IoError(m_path, "pdem::io::CsvSeries: cannot open " + detail::quoted(m_path) + " for writing" +
                                      detail::errno_reason(errno));
         }
         if (write_header) {
@@ -90,12 +92,12 @@ public:
     }
 
     /// Appends one row of `values.size()` numbers and flushes it to the
-    /// operating system. Throws `std::runtime_error` naming the expected and
+    /// operating system. Throws `pdem::IoError` naming the expected and
     /// given counts when they differ, or naming the path when writing fails.
     void row(std::span<const double> values)
     {
         if (values.size() != m_columns.size()) {
-            throw std::runtime_error("pdem::io::CsvSeries::row(" + detail::quoted(m_path) + "): expected " +
+            throw IoError(m_path, "pdem::io::CsvSeries::row(" + detail::quoted(m_path) + "): expected " +
                                      std::to_string(m_columns.size()) + " values, given " +
                                      std::to_string(values.size()));
         }
@@ -155,16 +157,16 @@ private:
         if (last_break + 1 != text.size()) {
             std::filesystem::resize_file(m_path, last_break + 1, ec);  // drop a torn last row
             if (ec) {
-                throw std::runtime_error("pdem::io::CsvSeries: cannot drop the incomplete last row of " +
+                throw IoError(m_path, "pdem::io::CsvSeries: cannot drop the incomplete last row of " +
                                          detail::quoted(m_path) + ": " + ec.message());
             }
         }
         return false;
     }
 
-    std::runtime_error header_mismatch(const std::string& existing, const std::string& wanted) const
+    IoError header_mismatch(const std::string& existing, const std::string& wanted) const
     {
-        return std::runtime_error("pdem::io::CsvSeries: cannot append to " + detail::quoted(m_path) +
+        return IoError(m_path, "pdem::io::CsvSeries: cannot append to " + detail::quoted(m_path) +
                                   ": its header \"" + existing + "\" differs from the requested \"" + wanted + "\"");
     }
 
@@ -174,7 +176,7 @@ private:
         m_out.write(text.data(), static_cast<std::streamsize>(text.size()));
         m_out.flush();
         if (!m_out) {
-            throw std::runtime_error("pdem::io::CsvSeries: writing " + detail::quoted(m_path) + " failed" +
+            throw IoError(m_path, "pdem::io::CsvSeries: writing " + detail::quoted(m_path) + " failed" +
                                      detail::errno_reason(errno));
         }
     }
@@ -190,7 +192,7 @@ private:
 /// `column0_value` (e.g. the checkpoint time [s]); the header, the other
 /// rows and their text are kept as they are. A last line without its line
 /// break is dropped too. Returns the number of rows dropped.
-/// Throws `std::runtime_error` naming the path when the file cannot be read
+/// Throws `pdem::IoError` naming the path when the file cannot be read
 /// or written, or naming the line when a first column is not a number.
 inline std::size_t truncate_after(const std::filesystem::path& path, double column0_value)
 {
@@ -225,7 +227,7 @@ inline std::size_t truncate_after(const std::filesystem::path& path, double colu
         const std::string_view first = line.substr(0, line.find(','));
         double value = 0.0;
         if (!detail::parse_double(first, value)) {
-            throw std::runtime_error("pdem::io::truncate_after: " + detail::quoted(path) + " line " +
+            throw IoError(path, "pdem::io::truncate_after: " + detail::quoted(path) + " line " +
                                      std::to_string(line_number) + ": first column \"" + std::string(first) +
                                      "\" is not a number");
         }

@@ -4,6 +4,8 @@
 /// replacement, shortest round-trip number formatting, XML and CSV quoting.
 /// Nothing here is public API; it lives in `pdem::io::detail`.
 
+#include <pdem/errors.hpp>
+
 #include <cerrno>
 #include <charconv>
 #include <concepts>
@@ -68,7 +70,7 @@ inline std::string errno_reason(int saved_errno)
 /// Writes `path` by calling `write(std::ofstream&)` on `<path>.tmp` and then
 /// renaming it over `path`, so that a reader (or a run killed half-way) sees
 /// either the old complete file or the new complete file, never a torn one.
-/// Throws `std::runtime_error` naming `who` and `path` when the temporary
+/// Throws `pdem::IoError` naming `who` and `path` when the temporary
 /// cannot be opened, written or closed, or the rename fails; the temporary is
 /// removed in that case. Exceptions thrown by `write` propagate after the
 /// same clean-up.
@@ -79,7 +81,7 @@ void write_atomically(std::string_view who, const std::filesystem::path& path, W
     auto fail = [&](const std::string& what, int saved_errno) {
         std::error_code ignored;
         std::filesystem::remove(tmp, ignored);
-        throw std::runtime_error(std::string(who) + ": cannot write " + quoted(path) + ": " + what +
+        throw IoError(path, std::string(who) + ": cannot write " + quoted(path) + ": " + what +
                                  errno_reason(saved_errno));
     };
     {
@@ -252,14 +254,14 @@ inline std::vector<std::string> split_csv_line(std::string_view line)
     return fields;
 }
 
-/// The whole of a file as bytes. Throws `std::runtime_error` naming `who` and
+/// The whole of a file as bytes. Throws `pdem::IoError` naming `who` and
 /// `path` when it cannot be read.
 inline std::string read_file(std::string_view who, const std::filesystem::path& path)
 {
     errno = 0;
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        throw std::runtime_error(std::string(who) + ": cannot open " + quoted(path) + " for reading" +
+        throw IoError(path, std::string(who) + ": cannot open " + quoted(path) + " for reading" +
                                  errno_reason(errno));
     }
     std::string text;
@@ -271,7 +273,7 @@ inline std::string read_file(std::string_view who, const std::filesystem::path& 
         in.read(text.data(), size);
     }
     if (in.bad() || (size > 0 && in.gcount() != size)) {
-        throw std::runtime_error(std::string(who) + ": reading " + quoted(path) + " failed" + errno_reason(errno));
+        throw IoError(path, std::string(who) + ": reading " + quoted(path) + " failed" + errno_reason(errno));
     }
     return text;
 }

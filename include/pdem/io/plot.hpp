@@ -31,6 +31,8 @@
 ///                           pdem::io::PlaneSection{pdem::io::Axis::z, 0.0, 0.6 * dx}, field);
 /// @endcode
 
+#include <pdem/errors.hpp>
+
 #include <pdem/io/detail.hpp>
 
 #include <algorithm>
@@ -232,7 +234,7 @@ inline std::vector<std::string> csv_header(const std::filesystem::path& file)
 {
     std::ifstream in(file, std::ios::binary);
     if (!in) {
-        throw std::runtime_error("cannot open " + quoted(file));
+        throw IoError(file, "cannot open " + quoted(file));
     }
     std::string line;
     std::getline(in, line);
@@ -252,7 +254,7 @@ inline std::size_t column_of(const std::vector<std::string>& header, const std::
     for (const auto& h : header) {
         known += (known.empty() ? "" : ", ") + h;
     }
-    throw std::runtime_error("column '" + name + "' not in " + quoted(file) + " (columns: " + known + ")");
+    throw IoError(file, "column '" + name + "' not in " + quoted(file) + " (columns: " + known + ")");
 }
 
 /// A gnuplot `using` term for column `index` times `scale`.

@@ -13,6 +13,8 @@
 /// auto resumed = pdem::io::PvdSeries::resume("out", "specimen", t_checkpoint);
 /// @endcode
 
+#include <pdem/errors.hpp>
+
 #include <pdem/io/detail.hpp>
 
 #include <cmath>
@@ -42,7 +44,7 @@ public:
     /// Starts a new, empty series `directory/basename.pvd` (a trailing
     /// ".pvd" in `basename` is not doubled), creating `directory` if needed
     /// and replacing any existing index of that name at once. Throws
-    /// `std::runtime_error` naming the path when the directory cannot be
+    /// `pdem::IoError` naming the path when the directory cannot be
     /// created or the file cannot be written.
     PvdSeries(std::filesystem::path directory, std::string basename)
         : m_directory(std::move(directory)), m_path(m_directory / pvd_name(basename))
@@ -50,7 +52,7 @@ public:
         std::error_code ec;
         std::filesystem::create_directories(m_directory, ec);
         if (ec) {
-            throw std::runtime_error("pdem::io::PvdSeries: cannot create directory " + detail::quoted(m_directory) +
+            throw IoError(m_directory, "pdem::io::PvdSeries: cannot create directory " + detail::quoted(m_directory) +
                                      ": " + ec.message());
         }
         write();
@@ -61,7 +63,7 @@ public:
     /// run restarts from), drops later ones and rewrites the index at once.
     /// The dropped frames' `.vtu` files are left on disk; the resumed run
     /// overwrites them when it writes the same frame names.
-    /// Throws `std::runtime_error` naming the path when the file is missing,
+    /// Throws `pdem::IoError` naming the path when the file is missing,
     /// cannot be read, or is not a collection this class wrote.
     [[nodiscard]] static PvdSeries resume(const std::filesystem::path& directory, const std::string& basename,
                                           double up_to_time)
@@ -78,23 +80,23 @@ public:
     /// A `time` equal to the last entry's replaces that entry (e.g. a final
     /// snapshot written at the step of a periodic one): ParaView shows one
     /// data set per time.
-    /// Throws `std::runtime_error` when `vtu_file` does not exist, when `time`
+    /// Throws `pdem::IoError` when `vtu_file` does not exist, when `time`
     /// is not finite or is before the last entry's time, or when the index
     /// cannot be written; the index is unchanged then.
     void add(double time, const std::filesystem::path& vtu_file)
     {
         if (!std::isfinite(time)) {
-            throw std::runtime_error("pdem::io::PvdSeries::add(" + detail::quoted(m_path) + "): time " +
+            throw IoError(m_path, "pdem::io::PvdSeries::add(" + detail::quoted(m_path) + "): time " +
                                      number(time) + " is not finite");
         }
         if (!m_entries.empty() && time < m_entries.back().time) {
-            throw std::runtime_error("pdem::io::PvdSeries::add(" + detail::quoted(m_path) + "): time " +
+            throw IoError(m_path, "pdem::io::PvdSeries::add(" + detail::quoted(m_path) + "): time " +
                                      number(time) + " is before the last entry's time " +
                                      number(m_entries.back().time));
         }
         std::error_code ec;
         if (!std::filesystem::is_regular_file(vtu_file, ec)) {
-            throw std::runtime_error("pdem::io::PvdSeries::add(" + detail::quoted(m_path) + "): data set " +
+            throw IoError(m_path, "pdem::io::PvdSeries::add(" + detail::quoted(m_path) + "): data set " +
                                      detail::quoted(vtu_file) + " does not exist (write it before adding it)");
         }
         const std::vector<Entry> before = m_entries;
@@ -129,7 +131,7 @@ private:
     static std::string pvd_name(std::string basename)
     {
         if (basename.empty()) {
-            throw std::runtime_error("pdem::io::PvdSeries: the series name must not be empty");
+            throw InvalidArgument("pdem::io::PvdSeries name", "''", "must not be empty");
         }
         if (!std::string_view(basename).ends_with(".pvd")) {
             basename += ".pvd";
@@ -176,7 +178,7 @@ private:
     void parse(const std::string& xml, double up_to_time)
     {
         auto malformed = [&](const std::string& why) {
-            return std::runtime_error("pdem::io::PvdSeries::resume: " + detail::quoted(m_path) +
+            return IoError(m_path, "pdem::io::PvdSeries::resume: " + detail::quoted(m_path) +
                                       " is not a pdem .pvd collection: " + why);
         };
         if (xml.find("<VTKFile") == std::string::npos || xml.find("type=\"Collection\"") == std::string::npos ||

@@ -2,6 +2,8 @@
 /// Recorder: the solver's outputs a user looks at — a CSV time series and
 /// a VTU + PVD snapshot series for ParaView — written as the run goes.
 
+#include <pdem/errors.hpp>
+
 #include <pdem/io/csv.hpp>
 #include <pdem/io/pvd.hpp>
 #include <pdem/io/vtu.hpp>
@@ -35,19 +37,19 @@ template <class S>
 class Recorder {
 public:
   /// Opens (or with `append`, continues) the series in `dir`, creating it.
-  /// Throws std::runtime_error naming the directory when it cannot be
+  /// Throws pdem::IoError naming the directory when it cannot be
   /// created or written.
   Recorder(const S& solver, std::filesystem::path dir, std::string name = "pdem", bool append = false)
       : m_solver(solver), m_dir(std::move(dir)), m_name(std::move(name)), m_append(append) {
     std::error_code ec;
     std::filesystem::create_directories(m_dir, ec);
-    if (ec) throw std::runtime_error("pdem: cannot create output directory '" + m_dir.string() + "': " + ec.message());
+    if (ec) throw IoError(m_dir, "pdem: cannot create output directory '" + m_dir.string() + "': " + ec.message());
     const auto probe = m_dir / (".pdem_write_test_" + m_name);
     if (std::FILE* f = std::fopen(probe.string().c_str(), "w")) {
       std::fclose(f);
       std::filesystem::remove(probe, ec);
     } else {
-      throw std::runtime_error("pdem: output directory '" + m_dir.string() + "' is not writable");
+      throw IoError(m_dir, "pdem: output directory '" + m_dir.string() + "' is not writable");
     }
     // On resume, rows and frames written after the checkpoint belong to a
     // future that is about to be recomputed: drop them.

@@ -17,6 +17,8 @@
 ///
 /// The file format is described in `docs/outputs.md`.
 
+#include <pdem/errors.hpp>
+
 #include <pdem/io/detail.hpp>
 
 #include <algorithm>
@@ -226,10 +228,10 @@ private:
     PointData& add(std::string name, detail::FieldKind kind, bool interleaved, detail::TypedArray<T> array)
     {
         if (name.empty()) {
-            throw std::runtime_error("pdem::io::PointData: a field name must not be empty");
+            throw InvalidArgument("pdem::io::PointData field name", "''", "must not be empty");
         }
         if (name == "Points" || std::ranges::any_of(m_fields, [&](const auto& f) { return f.name == name; })) {
-            throw std::runtime_error("pdem::io::PointData: field '" + name + "' is given twice");
+            throw InvalidArgument("pdem::io::PointData field name", "'" + name + "'", "is given twice (or is the reserved 'Points')");
         }
         m_fields.push_back({std::move(name), kind, interleaved, detail::AnyArray(std::move(array))});
         return *this;
@@ -252,7 +254,7 @@ void check_size(const std::filesystem::path& path, const std::string& name, bool
     if (interleaved) {
         const std::size_t size = array.inputs[0].data.size();
         if (size != 3 * n) {
-            throw std::runtime_error("pdem::io::write_vtu(" + quoted(path) + "): field '" + name +
+            throw IoError(path, "pdem::io::write_vtu(" + quoted(path) + "): field '" + name +
                                      "' (interleaved xyz) has " + std::to_string(size) +
                                      " values but 3 x " + std::to_string(n) + " points need " +
                                      std::to_string(3 * n));
@@ -271,7 +273,7 @@ void check_size(const std::filesystem::path& path, const std::string& name, bool
         else if (array.inputs.size() == 6) {
             which = std::string(" component ") + std::string(tensor_names[c]);
         }
-        throw std::runtime_error("pdem::io::write_vtu(" + quoted(path) + "): field '" + name + "'" + which +
+        throw IoError(path, "pdem::io::write_vtu(" + quoted(path) + "): field '" + name + "'" + which +
                                  " has " + std::to_string(size) + " values but there are " + std::to_string(n) +
                                  " points");
     }
@@ -495,7 +497,7 @@ void write_vtu_body(std::ofstream& out, const PointData<Real>& data, VtuEncoding
 /// or a killed run never sees a partial file. The parent directory must
 /// exist (it is not created).
 ///
-/// Throws `std::runtime_error`
+/// Throws `pdem::IoError`
 /// - naming `path` when it cannot be opened, written or renamed;
 /// - naming the field and both sizes when a field's length disagrees with
 ///   the point count (or the SoA coordinate arrays disagree with each
@@ -508,7 +510,7 @@ void write_vtu(const std::filesystem::path& path, const PointData<Real>& data,
     const std::size_t n = data.size();
     if (data.points_interleaved()) {
         if (points[0].data.size() % 3 != 0) {
-            throw std::runtime_error("pdem::io::write_vtu(" + detail::quoted(path) +
+            throw IoError(path, "pdem::io::write_vtu(" + detail::quoted(path) +
                                      "): interleaved points have " + std::to_string(points[0].data.size()) +
                                      " values, not a multiple of 3");
         }
@@ -517,7 +519,7 @@ void write_vtu(const std::filesystem::path& path, const PointData<Real>& data,
         static constexpr std::array<std::string_view, 3> axis = {"x", "y", "z"};
         for (std::size_t c = 1; c < 3; ++c) {
             if (points[c].data.size() != n) {
-                throw std::runtime_error("pdem::io::write_vtu(" + detail::quoted(path) + "): points " +
+                throw IoError(path, "pdem::io::write_vtu(" + detail::quoted(path) + "): points " +
                                          std::string(axis[c]) + " has " + std::to_string(points[c].data.size()) +
                                          " values but points x has " + std::to_string(n));
             }
