@@ -7,11 +7,15 @@ set -euo pipefail
 
 # make: cmake's default generator needs it, and --no-install-recommends
 # would not pull it in with cmake.
-packages=(cmake make g++ libeigen3-dev libnanoflann-dev doctest-dev libbenchmark-dev gnuplot-nox python3)
+# libcli11-dev, nlohmann-json3-dev: the paper drivers' options and JSON
+# (examples/ only; not dependencies of the pdem package).
+packages=(cmake make g++ libeigen3-dev libnanoflann-dev doctest-dev libbenchmark-dev gnuplot-nox python3
+          libcli11-dev nlohmann-json3-dev)
 
 if ! command -v dpkg-query >/dev/null 2>&1; then
   echo "deps: not a Debian-based system; install by hand: a C++20 compiler with OpenMP," \
-       "CMake >= 3.21, Eigen >= 3.3, nanoflann, doctest, Google Benchmark, gnuplot, python3" >&2
+       "CMake >= 3.21, Eigen >= 3.3, nanoflann, doctest, Google Benchmark, gnuplot, python3," \
+       "and for the examples CLI11 >= 2.1 and nlohmann-json >= 3.10" >&2
   exit 0
 fi
 

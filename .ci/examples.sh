@@ -2,8 +2,10 @@
 # Stage "examples-smoke" of .ci/run: builds the two paper drivers, runs each
 # at a tiny resolution, and checks what they wrote (python3, stdlib only):
 #
-#   CLI       --help exits 0 and lists every option; an unknown option, an
-#             odd resolution and a bad number exit 2 with the usage text; an
+#   CLI       --help exits 0 and lists every option with its default; an
+#             unknown option, an odd resolution, a negative rate, a bad
+#             number and a missing value exit 2 with the usage text and a
+#             message naming the option, the value and the range; an
 #             unwritable --out exits 1 with a message naming the directory.
 #   files     every output exists and is well formed: CSV (header, numeric
 #             finite rows), JSON, VTU (XML header, NumberOfPoints = nodes of
@@ -76,10 +78,23 @@ for prog in "$dc" "$stack"; do
     [[ $name == crushable_stack && $opt == strain-max ]] && continue
     grep -q -- "--$opt " "$out/cli.stdout" || { echo "examples: FAIL: $name --help lacks --$opt" >&2; exit 1; }
   done
+  grep -q -- "(default: " "$out/cli.stdout" || { echo "examples: FAIL: $name --help names no default" >&2; exit 1; }
+  # Each refusal names the option, the value and what it must be.
+  says() {  # says TEXT: the last refusal's stderr holds TEXT
+    grep -qF -- "$1" "$out/cli.stderr" ||
+      { echo "examples: FAIL: the message does not say '$1':" >&2; cat "$out/cli.stderr" >&2; exit 1; }
+  }
   expect_rc 2 "$name rejects an unknown option" "$prog" --no-such-option
   grep -q "usage:" "$out/cli.stderr" || { echo "examples: FAIL: no usage text on a bad option" >&2; exit 1; }
+  says "--no-such-option"
   expect_rc 2 "$name rejects an odd resolution" "$prog" --resolution 13
+  says "option --resolution = 13: must be an even integer in [8, 400]"
+  expect_rc 2 "$name rejects a negative rate" "$prog" --rate -1
+  says "option --rate = -1: must be > 0"
   expect_rc 2 "$name rejects a malformed number" "$prog" --rate 1e-3x
+  says "option --rate needs a number, got '1e-3x'"
+  expect_rc 2 "$name rejects a missing value" "$prog" --rate
+  says "--rate"
   expect_rc 2 "$name rejects --precision half" "$prog" --precision half
   expect_rc 2 "$name rejects --dt with --dt-safety" "$prog" --dt 1e-5 --dt-safety 0.5
   expect_rc 1 "$name refuses an unwritable --out" "$prog" --resolution 8 --out /proc/pdem-no-such-dir/x

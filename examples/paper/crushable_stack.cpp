@@ -182,14 +182,14 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
                       "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
                       h);
     Json e = Json::object();
-    e.set("tag", tag);
-    e.set("wall_displacement_m", displacement());
-    e.set("top_wall_force_N", top_force());
-    e.set("time_s", s.time());
-    e.set("step", s.step_count());
-    e.set("vtu", file.filename().string());
-    e.set("png", png.filename().string());
-    e.set("png_softening", soft_png.filename().string());
+    e["tag"] = tag;
+    e["wall_displacement_m"] = displacement();
+    e["top_wall_force_N"] = top_force();
+    e["time_s"] = s.time();
+    e["step"] = s.step_count();
+    e["vtu"] = file.filename().string();
+    e["png"] = png.filename().string();
+    e["png_softening"] = soft_png.filename().string();
     snap_list.push_back(e);
   };
 
@@ -218,92 +218,90 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
 
   auto write_summary = [&](const std::string& status) {
     Json j = Json::object();
-    j.set("scene", "crushable_stack");
-    j.set("status", status);
-    j.set("pdem_version", version_string);
-    j.set("command", command_line(argc, argv));
+    j["scene"] = "crushable_stack";
+    j["status"] = status;
+    j["pdem_version"] = version_string;
+    j["command"] = command_line(argc, argv);
     Json crack = Json::object();
-    crack.set("definition", "an object cracks when the broken-bond fraction of its core (nodes within D/4 of its "
-                            "centre height, away from the contacts) first exceeds crack_threshold");
-    crack.set("crack_threshold", o.crack_threshold);
-    crack.set("first_object", first_cracked >= 0 ? Json(bodies[std::size_t(first_cracked)].name) : Json());
-    crack.set("first_crack_wall_displacement_m", first_cracked >= 0 ? crack_disp[std::size_t(first_cracked)] : NAN);
-    crack.set("first_damage_definition", "the broken-bond fraction of the whole object first exceeds crack_threshold "
-                                         "(includes local crushing under the contacts)");
-    crack.set("first_damaged_object", first_damaged >= 0 ? Json(bodies[std::size_t(first_damaged)].name) : Json());
-    crack.set("first_damage_wall_displacement_m",
-              first_damaged >= 0 ? damage_disp[std::size_t(first_damaged)] : NAN);
+    crack["definition"] = "an object cracks when the broken-bond fraction of its core (nodes within D/4 of its "
+                            "centre height, away from the contacts) first exceeds crack_threshold";
+    crack["crack_threshold"] = o.crack_threshold;
+    crack["first_object"] = first_cracked >= 0 ? Json(bodies[std::size_t(first_cracked)].name) : Json();
+    crack["first_crack_wall_displacement_m"] = first_cracked >= 0 ? crack_disp[std::size_t(first_cracked)] : NAN;
+    crack["first_damage_definition"] = "the broken-bond fraction of the whole object first exceeds crack_threshold "
+                                         "(includes local crushing under the contacts)";
+    crack["first_damaged_object"] = first_damaged >= 0 ? Json(bodies[std::size_t(first_damaged)].name) : Json();
+    crack["first_damage_wall_displacement_m"] = first_damaged >= 0 ? damage_disp[std::size_t(first_damaged)] : NAN;
     Json per = Json::object();
-    Json order = Json::Array{};
+    Json order = Json::array();
     std::vector<std::size_t> idx;
     for (std::size_t b = 0; b < nb; ++b) {
       Json e = Json::object();
-      e.set("crack_wall_displacement_m", crack_disp[b]);
-      e.set("first_broken_bond_wall_displacement_m", first_break_disp[b]);
-      e.set("damage_wall_displacement_m", damage_disp[b]);
-      e.set("broken_fraction", fraction(b));
-      e.set("core_broken_fraction", core_fraction(b));
-      e.set("core_bonds", core_bonds[b]);
-      e.set("bonds", body_bonds[b]);
-      e.set("nodes", bodies[b].count);
-      per.set(bodies[b].name, e);
+      e["crack_wall_displacement_m"] = crack_disp[b];
+      e["first_broken_bond_wall_displacement_m"] = first_break_disp[b];
+      e["damage_wall_displacement_m"] = damage_disp[b];
+      e["broken_fraction"] = fraction(b);
+      e["core_broken_fraction"] = core_fraction(b);
+      e["core_bonds"] = core_bonds[b];
+      e["bonds"] = body_bonds[b];
+      e["nodes"] = bodies[b].count;
+      per[bodies[b].name] = e;
       if (std::isfinite(crack_disp[b])) idx.push_back(b);
     }
     std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return crack_disp[a] < crack_disp[b]; });
-    Json::Array ord;
+    Json ord = Json::array();
     for (std::size_t b : idx) ord.push_back(bodies[b].name);
-    crack.set("order", Json(ord));
-    crack.set("objects", per);
-    j.set("crack", crack);
+    crack["order"] = ord;
+    crack["objects"] = per;
+    j["crack"] = crack;
     Json before = Json::object();
-    before.set("wall_displacement_m", before_disp);
-    before.set("time_s", before_time);
-    before.set("step", before_step);
-    before.set("vtu", "before_crack_state.vtu");
-    before.set("png_sigma_xx", "sigma_xx_before_crack.png");
-    before.set("png_sigma_yy", "sigma_yy_before_crack.png");
-    before.set("note", "the paper's sigma_y (Fig. 8) is most likely our sigma_xx: the horizontal in-plane stress "
-                       "(its disc axis is along x; ours is along y)");
-    j.set("before_first_crack", before);
-    j.set("peak_wall_force_N", peak_force);
-    j.set("wall_displacement_at_peak_force_m", peak_force_disp);
-    j.set("resolution", g.resolution);
-    j.set("nodes", s.num_nodes());
-    j.set("bonds", s.num_bonds());
-    j.set("steps", s.step_count());
-    j.set("steps_planned", n_steps);
-    j.set("contact_rebuilds", s.contact_rebuilds());  // of this process (a resumed run counts from the resume)
-    j.set("simulated_time_s", s.time());
-    j.set("wall_time_s", wall_time());
-    j.set("setup_time_s", setup_s);
-    j.set("cpu_time_s", double(std::clock()) / CLOCKS_PER_SEC);  // all threads; wall time >> cpu time / threads means a shared machine
+    before["wall_displacement_m"] = before_disp;
+    before["time_s"] = before_time;
+    before["step"] = before_step;
+    before["vtu"] = "before_crack_state.vtu";
+    before["png_sigma_xx"] = "sigma_xx_before_crack.png";
+    before["png_sigma_yy"] = "sigma_yy_before_crack.png";
+    before["note"] = "the paper's sigma_y (Fig. 8) is most likely our sigma_xx: the horizontal in-plane stress "
+                       "(its disc axis is along x; ours is along y)";
+    j["before_first_crack"] = before;
+    j["peak_wall_force_N"] = peak_force;
+    j["wall_displacement_at_peak_force_m"] = peak_force_disp;
+    j["resolution"] = g.resolution;
+    j["nodes"] = s.num_nodes();
+    j["bonds"] = s.num_bonds();
+    j["steps"] = s.step_count();
+    j["steps_planned"] = n_steps;
+    j["contact_rebuilds"] = s.contact_rebuilds();  // of this process (a resumed run counts from the resume)
+    j["simulated_time_s"] = s.time();
+    j["wall_time_s"] = wall_time();
+    j["setup_time_s"] = setup_s;
+    j["cpu_time_s"] = double(std::clock()) / CLOCKS_PER_SEC;  // all threads; wall time >> cpu time / threads means a shared machine
     Json geo = Json::object();
-    geo.set("diameter_m", D);
-    geo.set("thickness_m", g.thickness);
-    geo.set("disc_volume_m3", g.volume());
-    Json::Array cz;
+    geo["diameter_m"] = D;
+    geo["thickness_m"] = g.thickness;
+    geo["disc_volume_m3"] = g.volume();
+    Json cz = Json::array();
     for (const auto& c : st.centres) cz.push_back(c.z());
-    geo.set("disc_centres_z_m", Json(cz));
-    geo.set("bottom_wall_z_m", st.lower_wall_z());
-    geo.set("top_wall_z_start_m", st.upper_wall_z());
+    geo["disc_centres_z_m"] = cz;
+    geo["bottom_wall_z_m"] = st.lower_wall_z();
+    geo["top_wall_z_start_m"] = st.upper_wall_z();
     // as_const: the mutable state() marks the forces stale, and the next step
     // would re-evaluate them (with the end-of-step velocities): writing the
     // summary must not change the run.
-    geo.set("mid_plane_y_m",
-            section_nodes.empty() ? 0.0 : double(std::as_const(s).state().X.y[section_nodes.front()]));
-    j.set("geometry", geo);
+    geo["mid_plane_y_m"] = section_nodes.empty() ? 0.0 : double(std::as_const(s).state().X.y[section_nodes.front()]);
+    j["geometry"] = geo;
     Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
-    p.set("travel_m", o.travel);
-    p.set("micromodulus_N_per_m6", double(law.c));
-    p.set("s1", double(law.s1));
-    p.set("sc", double(law.sc));
-    j.set("parameters", p);
-    j.set("snapshots", Json(Json::Array(snap_list)));
+    p["travel_m"] = o.travel;
+    p["micromodulus_N_per_m6"] = double(law.c);
+    p["s1"] = double(law.s1);
+    p["sc"] = double(law.sc);
+    j["parameters"] = p;
+    j["snapshots"] = Json(snap_list);
     Json paper = Json::object();
-    paper.set("crack_order", Json::Array{"lower", "upper", "middle"});
-    paper.set("middle_cracks_from_wall_displacement_m", 0.040);
-    j.set("paper", paper);
-    j.save(out / "summary.json");
+    paper["crack_order"] = Json::array({"lower", "upper", "middle"});
+    paper["middle_cracks_from_wall_displacement_m"] = 0.040;
+    j["paper"] = paper;
+    save_json(j, out / "summary.json");
   };
 
   write_summary("running");
@@ -342,7 +340,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     damage_disp = resumed.numbers("damage_disp");
     first_damaged = int(resumed.integer("first_damaged"));
     if (crack_disp.size() != nb || first_break_disp.size() != nb || damage_disp.size() != nb || b.size() != 4)
-      throw std::runtime_error("the checkpoint's crack record is malformed");
+      throw IoError(ck.path(), "the crack record of checkpoint '" + ck.path().string() + "' is malformed");
     first_cracked = int(resumed.integer("first_cracked"));
     before_xx = resumed.section("before_xx");
     before_yy = resumed.section("before_yy");
@@ -482,8 +480,7 @@ int main(int argc, char** argv) {
   return driver_main(
       cli, argc, argv, [&] { check_common(o.run); },
       [&] {
-        resume_options(cli, "crushable_stack", o.restart, o.run.out, argc, argv,
-                       [&] { return stack_option_values(o); });
+        resume_options(cli, "crushable_stack", o.restart, o.run.out, [&] { return stack_option_values(o); });
         return o.run.precision == "float" ? run_stack<float>(o, argc, argv) : run_stack<double>(o, argc, argv);
       });
 }

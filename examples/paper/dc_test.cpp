@@ -181,14 +181,14 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
                       "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
                       h);
     Json e = Json::object();
-    e.set("tag", tag);
-    e.set("axial_strain", strain());
-    e.set("tensile_stress_Pa", load() / area);
-    e.set("time_s", s.time());
-    e.set("step", s.step_count());
-    e.set("vtu", file.filename().string());
-    e.set("png", png.filename().string());
-    e.set("png_softening", soft_png.filename().string());
+    e["tag"] = tag;
+    e["axial_strain"] = strain();
+    e["tensile_stress_Pa"] = load() / area;
+    e["time_s"] = s.time();
+    e["step"] = s.step_count();
+    e["vtu"] = file.filename().string();
+    e["png"] = png.filename().string();
+    e["png_softening"] = soft_png.filename().string();
     snap_list.push_back(e);
   };
 
@@ -220,75 +220,73 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   bool drop_seen = false;
 
   auto write_summary = [&](const std::string& status, double wall_s) {
-    summary.set("scene", "dc_test");
-    summary.set("status", status);
-    summary.set("pdem_version", version_string);
-    summary.set("command", command_line(argc, argv));
-    summary.set("peak_tensile_stress_Pa", peak > 0 ? peak : NAN);
-    summary.set("peak_tensile_stress_kPa", peak > 0 ? 1e-3 * peak : NAN);
-    summary.set("axial_strain_at_peak", peak > 0 ? peak_strain : NAN);
-    summary.set("axial_strain_at_peak_percent", peak > 0 ? 100.0 * peak_strain : NAN);
-    summary.set("peak_wall_force_N", peak > 0 ? peak_force : NAN);
-    summary.set("time_at_peak_s", peak > 0 ? peak_time : NAN);
-    summary.set("step_at_peak", peak_step);
+    summary["scene"] = "dc_test";
+    summary["status"] = status;
+    summary["pdem_version"] = version_string;
+    summary["command"] = command_line(argc, argv);
+    summary["peak_tensile_stress_Pa"] = peak > 0 ? peak : NAN;
+    summary["peak_tensile_stress_kPa"] = peak > 0 ? 1e-3 * peak : NAN;
+    summary["axial_strain_at_peak"] = peak > 0 ? peak_strain : NAN;
+    summary["axial_strain_at_peak_percent"] = peak > 0 ? 100.0 * peak_strain : NAN;
+    summary["peak_wall_force_N"] = peak > 0 ? peak_force : NAN;
+    summary["time_at_peak_s"] = peak > 0 ? peak_time : NAN;
+    summary["step_at_peak"] = peak_step;
     // A peak is only a peak if the stress fell after it; otherwise the run
     // stopped on the rising branch (raise --strain-max).
-    summary.set("peak_detected", peak > 0 && last_sigma < 0.9 * peak);
+    summary["peak_detected"] = peak > 0 && last_sigma < 0.9 * peak;
     Json ps = Json::object();
-    ps.set("axial_strain", peak_snap_strain);
-    ps.set("tensile_stress_Pa", peak_snap_stress);
-    ps.set("vtu", "dc_peak_peak.vtu");
-    ps.set("png", "damage_peak.png");
-    summary.set("peak_snapshot", ps);
-    summary.set("onset_of_new_damage", onset);
-    summary.set("resolution", g.resolution);
-    summary.set("nodes", s.num_nodes());
-    summary.set("bonds", s.num_bonds());
-    summary.set("precrack_broken_bonds", precrack_broken);
-    summary.set("steps", s.step_count());
-    summary.set("steps_planned", n_steps);
-    summary.set("contact_rebuilds", s.contact_rebuilds());  // of this process (a resumed run counts from the resume)
-    summary.set("simulated_time_s", s.time());
-    summary.set("wall_time_s", wall_s);
-    summary.set("setup_time_s", setup_s);
-    summary.set("cpu_time_s", double(std::clock()) / CLOCKS_PER_SEC);  // all threads; wall time >> cpu time / threads means a shared machine
+    ps["axial_strain"] = peak_snap_strain;
+    ps["tensile_stress_Pa"] = peak_snap_stress;
+    ps["vtu"] = "dc_peak_peak.vtu";
+    ps["png"] = "damage_peak.png";
+    summary["peak_snapshot"] = ps;
+    summary["onset_of_new_damage"] = onset;
+    summary["resolution"] = g.resolution;
+    summary["nodes"] = s.num_nodes();
+    summary["bonds"] = s.num_bonds();
+    summary["precrack_broken_bonds"] = precrack_broken;
+    summary["steps"] = s.step_count();
+    summary["steps_planned"] = n_steps;
+    summary["contact_rebuilds"] = s.contact_rebuilds();  // of this process (a resumed run counts from the resume)
+    summary["simulated_time_s"] = s.time();
+    summary["wall_time_s"] = wall_s;
+    summary["setup_time_s"] = setup_s;
+    summary["cpu_time_s"] = double(std::clock()) / CLOCKS_PER_SEC;  // all threads; wall time >> cpu time / threads means a shared machine
     Json geo = Json::object();
-    geo.set("diameter_m", D);
-    geo.set("thickness_m", t);
-    geo.set("disc_volume_m3", g.volume());
-    geo.set("node_volume_total_m3", double(s.num_nodes()) * h * h * h);
-    geo.set("lower_wall_z_m", dc.lower_wall_z());
-    geo.set("upper_wall_z_m", dc.upper_wall_z());
-    geo.set("precrack_length_m", crack.length);
-    geo.set("precrack_angle_deg", crack.angle_deg);
-    geo.set("precrack_tips_m", Json::Array{Json::Array{crack.tip(dc.centre, 0).x(), crack.tip(dc.centre, 0).y(),
-                                                       crack.tip(dc.centre, 0).z()},
-                                           Json::Array{crack.tip(dc.centre, 1).x(), crack.tip(dc.centre, 1).y(),
-                                                       crack.tip(dc.centre, 1).z()}});
+    geo["diameter_m"] = D;
+    geo["thickness_m"] = t;
+    geo["disc_volume_m3"] = g.volume();
+    geo["node_volume_total_m3"] = double(s.num_nodes()) * h * h * h;
+    geo["lower_wall_z_m"] = dc.lower_wall_z();
+    geo["upper_wall_z_m"] = dc.upper_wall_z();
+    geo["precrack_length_m"] = crack.length;
+    geo["precrack_angle_deg"] = crack.angle_deg;
+    Json tips = Json::array();
+    for (int w = 0; w < 2; ++w) tips.push_back({crack.tip(dc.centre, w).x(), crack.tip(dc.centre, w).y(), crack.tip(dc.centre, w).z()});
+    geo["precrack_tips_m"] = tips;
     // as_const: the mutable state() marks the forces stale, and the next step
     // would re-evaluate them (with the end-of-step velocities): writing the
     // summary must not change the run.
-    geo.set("mid_plane_y_m",
-            section_nodes.empty() ? 0.0 : double(std::as_const(s).state().X.y[section_nodes.front()]));
-    summary.set("geometry", geo);
+    geo["mid_plane_y_m"] = section_nodes.empty() ? 0.0 : double(std::as_const(s).state().X.y[section_nodes.front()]);
+    summary["geometry"] = geo;
     Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
-    p.set("strain_max", o.strain_max);
-    p.set("partial_volume", o.partial_volume);
-    p.set("surface_correction", o.surface_correction);
-    p.set("integrator", Integ::name);
-    p.set("damping", o.damping);
-    p.set("micromodulus_N_per_m6", double(law.c));
-    p.set("s1", double(law.s1));
-    p.set("sc", double(law.sc));
-    summary.set("parameters", p);
-    summary.set("snapshots", Json::Array(snap_list));
+    p["strain_max"] = o.strain_max;
+    p["partial_volume"] = o.partial_volume;
+    p["surface_correction"] = o.surface_correction;
+    p["integrator"] = Integ::name;
+    p["damping"] = o.damping;
+    p["micromodulus_N_per_m6"] = double(law.c);
+    p["s1"] = double(law.s1);
+    p["sc"] = double(law.sc);
+    summary["parameters"] = p;
+    summary["snapshots"] = Json(snap_list);
     Json paper = Json::object();
-    paper.set("experimental_tensile_strength_kPa", Json::Array{12.0, 15.0});
-    paper.set("peak_axial_strain_percent_approx", 2.6);
-    paper.set("h_m", 7.8125e-4);
-    paper.set("dt_s", 1e-6);
-    summary.set("paper", paper);
-    summary.save(out / "summary.json");
+    paper["experimental_tensile_strength_kPa"] = Json::array({12.0, 15.0});
+    paper["peak_axial_strain_percent_approx"] = 2.6;
+    paper["h_m"] = 7.8125e-4;
+    paper["dt_s"] = 1e-6;
+    summary["paper"] = paper;
+    save_json(summary, out / "summary.json");
   };
   auto wall_time = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
 
@@ -321,7 +319,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     next_target = std::size_t(resumed.integer("next_target"));
     snap_list = resumed.jsons("snapshots");
     const auto pk = resumed.numbers("peak");
-    if (pk.size() != 7) throw std::runtime_error("the checkpoint's peak record is malformed");
+    if (pk.size() != 7) throw IoError(ck.path(), "the peak record of checkpoint '" + ck.path().string() + "' is malformed");
     peak = pk[0], peak_strain = pk[1], peak_time = pk[2], peak_force = pk[3], last_sigma = pk[4];
     peak_snap_strain = pk[5], peak_snap_stress = pk[6];
     peak_step = resumed.integer("peak_step");
@@ -378,9 +376,9 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     if (!onset_seen && broken > precrack_broken) {
       onset_seen = true;
       onset = Json::object();
-      onset.set("axial_strain", eps);
-      onset.set("tensile_stress_Pa", sig);
-      onset.set("new_broken_bonds", broken - precrack_broken);
+      onset["axial_strain"] = eps;
+      onset["tensile_stress_Pa"] = sig;
+      onset["new_broken_bonds"] = broken - precrack_broken;
       snapshot("onset", "damage at the onset of new bond breakage");
       write_summary("running", wall_time());
     }
@@ -467,7 +465,7 @@ int main(int argc, char** argv) {
           throw UsageError("--damping applies to --integrator verlet (ADR sets its own damping)");
       },
       [&] {
-        resume_options(cli, "dc_test", o.restart, o.run.out, argc, argv, [&] { return dc_option_values(o); });
+        resume_options(cli, "dc_test", o.restart, o.run.out, [&] { return dc_option_values(o); });
         auto run = [&]<class T>() {
           if (o.integrator == "adr") return run_dc<T>(o, AdaptiveDynamicRelaxation{}, argc, argv);
           if (o.damping > 0.0) return run_dc<T>(o, LocalDampingVerlet(o.damping), argc, argv);

@@ -1,28 +1,26 @@
 #pragma once
-/// A small command-line parser for the example drivers: `--name value` or
-/// `--name=value` options, each bound to a variable, documented with its
-/// default, and checked strictly (a number must be a whole, finite number;
-/// an unknown option or a missing value is an error, never ignored).
+/// The example drivers' options on CLI11 (Debian's libcli11-dev): `--name
+/// value` or `--name=value`, each bound to a variable, documented with its
+/// default, and checked strictly by the driver's own rule (a number must be
+/// a whole, finite number within its range; an unknown option or a missing
+/// value is an error, never ignored). CLI11 splits the command line and
+/// writes --help; the checks here name the option, its value and the range
+/// it must lie in.
 
+#include <pdem/errors.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <functional>
-#include <iomanip>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <system_error>
 #include <vector>
 
 namespace pdem::examples {
-
-/// A command-line error: the driver prints it with the usage text and
-/// exits with status 2.
-class UsageError : public std::runtime_error {
-public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Parses a whole string as a finite double; throws UsageError naming the
 /// option otherwise.
@@ -31,7 +29,7 @@ inline double parse_double(std::string_view option, std::string_view text) {
   const char* end = text.data() + text.size();
   const auto r = std::from_chars(text.data(), end, v);
   if (text.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(v))
-    throw UsageError("option --" + std::string(option) + " needs a number, got '" + std::string(text) + "'");
+    throw UsageError("option --" + std::string(option) + " needs a number, got '" + std::string(text) + "'", std::string(option));
   return v;
 }
 
@@ -41,7 +39,7 @@ inline int parse_int(std::string_view option, std::string_view text) {
   const char* end = text.data() + text.size();
   const auto r = std::from_chars(text.data(), end, v);
   if (text.empty() || r.ec != std::errc() || r.ptr != end)
-    throw UsageError("option --" + std::string(option) + " needs an integer, got '" + std::string(text) + "'");
+    throw UsageError("option --" + std::string(option) + " needs an integer, got '" + std::string(text) + "'", std::string(option));
   return v;
 }
 
@@ -55,14 +53,23 @@ inline std::string format_number(double v) {
 /// The option table of one program.
 class Cli {
 public:
-  Cli(std::string program, std::string description)
-      : m_program(std::move(program)), m_description(std::move(description)) {}
+  Cli(std::string program, std::string description) : m_app(std::move(description), program), m_program(program) {
+    m_app.set_help_flag("-h,--help", "this text");
+    m_app.get_formatter()->column_width(34);
+    m_app.get_formatter()->label("Usage", "usage");
+  }
+  Cli(const Cli&) = delete;
+  Cli& operator=(const Cli&) = delete;
 
   /// An option taking a value: `set(text)` parses and stores it (throwing
-  /// UsageError when it is invalid).
+  /// UsageError when it is invalid). Given twice, the last value counts.
   void add(std::string name, std::string metavar, std::string help, std::string default_text,
            std::function<void(std::string_view)> set) {
-    m_options.push_back({std::move(name), std::move(metavar), std::move(help), std::move(default_text), std::move(set)});
+    if (!default_text.empty()) help += " (default: " + default_text + ")";
+    m_app.add_option_function<std::string>("--" + name, [set](const std::string& t) { set(t); }, help)
+        ->type_name(metavar)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    m_names.push_back(std::move(name));
   }
 
   /// A number option bound to `target`, accepted when `check(value)` holds
@@ -72,7 +79,7 @@ public:
     const std::string n = name;
     add(std::move(name), "X", std::move(help), format_number(target), [&target, n, check, what](std::string_view t) {
       const double v = parse_double(n, t);
-      if (check && !check(v)) throw UsageError("option --" + n + " = " + std::string(t) + ": " + what);
+      if (check && !check(v)) throw UsageError("option --" + n + " = " + std::string(t) + ": " + what, n);
       target = v;
     });
   }
@@ -83,7 +90,7 @@ public:
     const std::string n = name;
     add(std::move(name), "N", std::move(help), std::to_string(target), [&target, n, check, what](std::string_view t) {
       const int v = parse_int(n, t);
-      if (check && !check(v)) throw UsageError("option --" + n + " = " + std::string(t) + ": " + what);
+      if (check && !check(v)) throw UsageError("option --" + n + " = " + std::string(t) + ": " + what, n);
       target = v;
     });
   }
@@ -91,90 +98,52 @@ public:
   /// A string option restricted to `choices` (empty: anything non-empty).
   void choice(std::string name, std::string& target, std::string help, std::vector<std::string> choices) {
     const std::string n = name;
-    std::string meta;
+    std::string meta, all;
     for (const auto& c : choices) {
-      if (!meta.empty()) meta += '|';
-      meta += c;
+      meta += (meta.empty() ? "" : "|") + c;
+      all += (all.empty() ? "" : ", ") + c;
     }
     add(std::move(name), meta.empty() ? "TEXT" : meta, std::move(help), target,
-        [&target, n, choices](std::string_view t) {
-          if (t.empty()) throw UsageError("option --" + n + " needs a value");
-          if (!choices.empty()) {
-            bool ok = false;
-            for (const auto& c : choices) ok = ok || c == t;
-            if (!ok) {
-              std::string all;
-              for (const auto& c : choices) {
-                if (!all.empty()) all += ", ";
-                all += c;
-              }
-              throw UsageError("option --" + n + " = " + std::string(t) + ": must be one of " + all);
-            }
-          }
+        [&target, n, choices, all](std::string_view t) {
+          if (t.empty()) throw UsageError("option --" + n + " needs a value", n);
+          if (!choices.empty() && std::find(choices.begin(), choices.end(), t) == choices.end())
+            throw UsageError("option --" + n + " = " + std::string(t) + ": must be one of " + all, n);
           target = std::string(t);
         });
   }
 
   /// Parses argv. Returns false when --help was asked for (the caller
-  /// prints usage() and exits 0). Throws UsageError on anything else wrong.
+  /// prints usage() and exits 0). Throws UsageError on anything else wrong:
+  /// CLI11's own errors (an unknown option, a missing value) and the
+  /// options' checks.
   bool parse(int argc, const char* const* argv) {
-    for (int k = 1; k < argc; ++k) {
-      std::string_view a = argv[k];
-      if (a == "--help" || a == "-h") return false;
-      if (!a.starts_with("--") || a.size() == 2)
-        throw UsageError("unexpected argument '" + std::string(a) + "' (options start with --)");
-      a.remove_prefix(2);
-      std::string_view name = a, value;
-      bool inline_value = false;
-      if (const auto eq = a.find('='); eq != std::string_view::npos) {
-        name = a.substr(0, eq);
-        value = a.substr(eq + 1);
-        inline_value = true;
-      }
-      const Option* opt = find(name);
-      if (!opt) throw UsageError("unknown option --" + std::string(name));
-      if (!inline_value) {
-        if (k + 1 >= argc) throw UsageError("option --" + std::string(name) + " needs a value");
-        value = argv[++k];
-      }
-      opt->set(value);
+    try {
+      m_app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+      return false;
+    } catch (const CLI::ParseError& e) {
+      throw UsageError(e.what());
     }
     return true;
   }
 
-  /// The --help text: every option with its value, meaning and default.
-  std::string usage() const {
-    std::ostringstream os;
-    os << "usage: " << m_program << " [options]\n\n" << m_description << "\n\noptions:\n";
-    std::size_t w = 0;
-    for (const auto& o : m_options) w = std::max(w, o.name.size() + o.metavar.size() + 3);
-    w = std::min<std::size_t>(w, 34);
-    for (const auto& o : m_options) {
-      const std::string lhs = "--" + o.name + " " + o.metavar;
-      os << "  " << std::left << std::setw(int(w)) << lhs;
-      if (lhs.size() > w) os << "\n  " << std::string(w, ' ');
-      os << "  " << o.help;
-      if (!o.default_text.empty()) os << " (default: " << o.default_text << ")";
-      os << "\n";
-    }
-    os << "  " << std::left << std::setw(int(w)) << "--help" << "  this text\n";
-    return os.str();
+  /// The names (without --) of the options given in the last parse().
+  std::vector<std::string> given() const {
+    std::vector<std::string> g;
+    for (const auto& n : m_names)
+      if (m_app.get_option("--" + n)->count() > 0) g.push_back(n);
+    return g;
   }
+
+  /// The --help text: every option with its value, meaning and default.
+  std::string usage() const { return m_app.help(); }
 
   const std::string& program() const noexcept { return m_program; }
 
 private:
-  struct Option {
-    std::string name, metavar, help, default_text;
-    std::function<void(std::string_view)> set;
-  };
-  const Option* find(std::string_view name) const {
-    for (const auto& o : m_options)
-      if (o.name == name) return &o;
-    return nullptr;
-  }
-  std::string m_program, m_description;
-  std::vector<Option> m_options;
+  CLI::App m_app;
+  std::string m_program;
+  std::vector<std::string> m_names;
 };
 
 }  // namespace pdem::examples

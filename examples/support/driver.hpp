@@ -155,18 +155,18 @@ inline int set_threads(int n) {
 }
 
 /// Creates `dir` and checks that a file can be written in it. Throws
-/// std::runtime_error with a message naming the directory otherwise.
+/// pdem::IoError naming the directory otherwise.
 inline std::filesystem::path prepare_output_dir(const std::string& dir) {
   namespace fs = std::filesystem;
   const fs::path p(dir);
   std::error_code ec;
   fs::create_directories(p, ec);
   if (ec || !fs::is_directory(p))
-    throw std::runtime_error("cannot create the output directory '" + dir + "'" +
+    throw IoError(p, "cannot create the output directory '" + dir + "'" +
                              (ec ? ": " + ec.message() : std::string(": a file of that name exists")));
   const fs::path probe = p / ".pdem_write_probe";
   std::FILE* f = std::fopen(probe.string().c_str(), "w");
-  if (!f) throw std::runtime_error("the output directory '" + dir + "' is not writable");
+  if (!f) throw IoError(p, "the output directory '" + dir + "' is not writable");
   std::fclose(f);
   fs::remove(probe, ec);
   return p;
@@ -175,36 +175,36 @@ inline std::filesystem::path prepare_output_dir(const std::string& dir) {
 /// Every parameter of a run, for summary.json.
 inline Json parameters_json(const RunOptions& o, double h, double dt, double stable_dt, int threads) {
   Json p = Json::object();
-  p.set("resolution", o.resolution);
-  p.set("h_m", h);
-  p.set("horizon_m", 3.0 * h);
-  p.set("m_ratio", 3.0);
-  p.set("dt_s", dt);
-  p.set("stable_dt_s", stable_dt);
-  p.set("dt_safety", o.dt_given ? dt / stable_dt : o.dt_safety);
-  p.set("rate_m_per_s", o.rate);
-  p.set("precision", o.precision);
-  p.set("threads", threads);
-  p.set("contact_skin", o.skin);
-  p.set("E_Pa", o.mat.E);
-  p.set("sigma_u_Pa", o.mat.sigma_u);
-  p.set("Gf_J_per_m2", o.mat.Gf);
-  p.set("rho_kg_per_m3", o.mat.rho);
-  p.set("nu", o.mat.nu);
-  p.set("restitution", o.mat.restitution);
-  p.set("friction", o.mat.friction);
-  p.set("wall_friction", o.mat.wall_friction);
-  p.set("calibration", o.mat.calibration);
-  p.set("softening_rule", o.mat.softening_rule);
+  p["resolution"] = o.resolution;
+  p["h_m"] = h;
+  p["horizon_m"] = 3.0 * h;
+  p["m_ratio"] = 3.0;
+  p["dt_s"] = dt;
+  p["stable_dt_s"] = stable_dt;
+  p["dt_safety"] = o.dt_given ? dt / stable_dt : o.dt_safety;
+  p["rate_m_per_s"] = o.rate;
+  p["precision"] = o.precision;
+  p["threads"] = threads;
+  p["contact_skin"] = o.skin;
+  p["E_Pa"] = o.mat.E;
+  p["sigma_u_Pa"] = o.mat.sigma_u;
+  p["Gf_J_per_m2"] = o.mat.Gf;
+  p["rho_kg_per_m3"] = o.mat.rho;
+  p["nu"] = o.mat.nu;
+  p["restitution"] = o.mat.restitution;
+  p["friction"] = o.mat.friction;
+  p["wall_friction"] = o.mat.wall_friction;
+  p["calibration"] = o.mat.calibration;
+  p["softening_rule"] = o.mat.softening_rule;
   {
     const auto law = make_law<double>(o.mat, h);
-    p.set("s1", double(law.s1));
-    p.set("sc", double(law.sc));
-    p.set("sc_over_s1", double(law.sc / law.s1));
-    p.set("micromodulus_N_per_m6", double(law.c));
-    p.set("bond_fracture_energy_J_per_m2", law.fracture_energy());
+    p["s1"] = double(law.s1);
+    p["sc"] = double(law.sc);
+    p["sc_over_s1"] = double(law.sc / law.s1);
+    p["micromodulus_N_per_m6"] = double(law.c);
+    p["bond_fracture_energy_J_per_m2"] = law.fracture_energy();
   }
-  p.set("gravity_m_per_s2", -9.81);
+  p["gravity_m_per_s2"] = -9.81;
   return p;
 }
 

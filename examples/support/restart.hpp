@@ -132,7 +132,7 @@ public:
     put_text(key, std::move(t));
   }
   void put_json(const std::string& key, const Json& j) { put_text(key, j.dump()); }
-  void put_jsons(const std::string& key, const std::vector<Json>& v) { put_json(key, Json(Json::Array(v))); }
+  void put_jsons(const std::string& key, const std::vector<Json>& v) { put_json(key, Json(v)); }
   void put_section(const std::string& key, const Section& s) {
     put_numbers(key + ".x", s.x);
     put_numbers(key + ".z", s.z);
@@ -143,7 +143,7 @@ public:
   bool has(const std::string& key) const { return find(key) != nullptr; }
   const std::string& text(const std::string& key) const {
     if (const std::string* v = find(key)) return *v;
-    throw std::runtime_error("the checkpoint has no '" + key + "' (written by another version of the driver?)");
+    throw IoError(m_where, "the checkpoint " + m_where + " has no '" + key + "' (written by another version of the driver?)");
   }
   double number(const std::string& key) const { return to_double(key, text(key)); }
   long long integer(const std::string& key) const {
@@ -166,32 +166,16 @@ public:
     return v;
   }
   Json json(const std::string& key) const {
-    const std::string& t = text(key);
-    std::size_t at = 0;
-    Json j = parse_json(t, at);
-    skip_space(t, at);
-    if (at != t.size()) throw bad(key);
-    return j;
-  }
-  std::vector<Json> jsons(const std::string& key) const {
-    const std::string& t = text(key);
-    std::vector<Json> out;
-    std::size_t at = 0;
-    skip_space(t, at);
-    if (at >= t.size() || t[at] != '[') throw bad(key);
-    ++at;
-    skip_space(t, at);
-    if (at < t.size() && t[at] == ']') return out;
-    for (;;) {
-      out.push_back(parse_json(t, at));
-      skip_space(t, at);
-      if (at < t.size() && t[at] == ',') {
-        ++at;
-        continue;
-      }
-      if (at < t.size() && t[at] == ']') return out;
+    try {
+      return Json::parse(text(key));
+    } catch (const Json::exception&) {
       throw bad(key);
     }
+  }
+  std::vector<Json> jsons(const std::string& key) const {
+    const Json j = json(key);
+    if (!j.is_array()) throw bad(key);
+    return j.get<std::vector<Json>>();
   }
   Section section(const std::string& key) const {
     Section s;
@@ -219,7 +203,8 @@ public:
   }
   static Record decode(std::string_view s, const std::string& where) {
     Record r;
-    auto fail = [&] { return std::runtime_error("the driver record of checkpoint '" + where + "' is malformed"); };
+    r.m_where = where;
+    auto fail = [&] { return IoError(where, "the driver record of checkpoint '" + where + "' is malformed"); };
     for (std::size_t at = 0; at < s.size();) {
       const std::size_t sp = s.find(' ', at), nl = s.find('\n', at);
       if (sp == std::string_view::npos || nl == std::string_view::npos || sp > nl) throw fail();
@@ -239,115 +224,17 @@ private:
       if (k == key) return &v;
     return nullptr;
   }
-  static std::runtime_error bad(const std::string& key) {
-    return std::runtime_error("the checkpoint's '" + key + "' is malformed");
+  IoError bad(const std::string& key) const {
+    return IoError(m_where, "the '" + key + "' of checkpoint '" + m_where + "' is malformed");
   }
-  static double to_double(const std::string& key, std::string_view t) {
+  double to_double(const std::string& key, std::string_view t) const {
     double v = 0.0;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
     if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size()) throw bad(key);
     return v;
   }
-  static void skip_space(const std::string& t, std::size_t& at) {
-    while (at < t.size() && (t[at] == ' ' || t[at] == '\n' || t[at] == '\t' || t[at] == '\r')) ++at;
-  }
-  // Reads back what Json::dump() writes (null, booleans, numbers, strings
-  // with its escapes, arrays, objects).
-  static Json parse_json(const std::string& t, std::size_t& at) {
-    auto fail = [] { return std::runtime_error("a JSON value of the checkpoint is malformed"); };
-    skip_space(t, at);
-    if (at >= t.size()) throw fail();
-    auto word = [&](std::string_view w) {
-      if (t.compare(at, w.size(), w) != 0) throw fail();
-      at += w.size();
-    };
-    const char c = t[at];
-    if (c == 'n') {
-      word("null");
-      return Json();
-    }
-    if (c == 't' || c == 'f') {
-      word(c == 't' ? "true" : "false");
-      return Json(c == 't');
-    }
-    if (c == '"') return Json(parse_string(t, at));
-    if (c == '[') {
-      ++at;
-      Json::Array a;
-      skip_space(t, at);
-      if (at < t.size() && t[at] == ']') {
-        ++at;
-        return Json(std::move(a));
-      }
-      for (;;) {
-        a.push_back(parse_json(t, at));
-        skip_space(t, at);
-        if (at >= t.size() || (t[at] != ',' && t[at] != ']')) throw fail();
-        if (t[at++] == ']') return Json(std::move(a));
-      }
-    }
-    if (c == '{') {
-      ++at;
-      Json o = Json::object();
-      skip_space(t, at);
-      if (at < t.size() && t[at] == '}') {
-        ++at;
-        return o;
-      }
-      for (;;) {
-        skip_space(t, at);
-        if (at >= t.size() || t[at] != '"') throw fail();
-        std::string key = parse_string(t, at);
-        skip_space(t, at);
-        if (at >= t.size() || t[at] != ':') throw fail();
-        ++at;
-        o.set(key, parse_json(t, at));
-        skip_space(t, at);
-        if (at >= t.size() || (t[at] != ',' && t[at] != '}')) throw fail();
-        if (t[at++] == '}') return o;
-      }
-    }
-    double v = 0.0;
-    const auto r = std::from_chars(t.data() + at, t.data() + t.size(), v);
-    if (r.ec != std::errc()) throw fail();
-    at = std::size_t(r.ptr - t.data());
-    return Json(v);
-  }
-  static std::string parse_string(const std::string& t, std::size_t& at) {
-    auto fail = [] { return std::runtime_error("a JSON string of the checkpoint is malformed"); };
-    std::string s;
-    for (++at; at < t.size(); ++at) {
-      const char c = t[at];
-      if (c == '"') {
-        ++at;
-        return s;
-      }
-      if (c != '\\') {
-        s += c;
-        continue;
-      }
-      if (++at >= t.size()) throw fail();
-      switch (t[at]) {
-        case '"': s += '"'; break;
-        case '\\': s += '\\'; break;
-        case 'n': s += '\n'; break;
-        case 't': s += '\t'; break;
-        case 'r': s += '\r'; break;
-        case 'u': {  // Json::dump() writes \u00XX for control characters only
-          unsigned v = 0;
-          const auto r = std::from_chars(t.data() + at + 1, t.data() + std::min(t.size(), at + 5), v, 16);
-          if (r.ec != std::errc() || r.ptr != t.data() + at + 5 || v > 0x7f) throw fail();
-          s += char(v);
-          at += 4;
-          break;
-        }
-        default: throw fail();
-      }
-    }
-    throw fail();
-  }
-
   std::vector<std::pair<std::string, std::string>> m_entries;
+  std::string m_where;  // the checkpoint it was read from, for messages
 };
 
 /// A driver's options as (name, value) pairs, each value a text its --name
@@ -387,7 +274,7 @@ inline std::string wrap_record(const Record& r) { return r.encode() + std::strin
 
 inline Record unwrap_record(std::string_view user, const std::string& where) {
   if (user.size() < 8 || std::memcmp(user.data() + user.size() - 8, record_magic, 8) != 0)
-    throw std::runtime_error("checkpoint '" + where + "' was not written by a pdem example driver (no driver record)");
+    throw IoError(where, "checkpoint '" + where + "' was not written by a pdem example driver (no driver record)");
   return Record::decode(user.substr(0, user.size() - 8), where);
 }
 
@@ -408,7 +295,7 @@ inline std::string shell_quote(const std::string& s) {
 inline Record read_checkpoint_record(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
-    throw std::runtime_error("no checkpoint '" + path.string() + "' to resume from (the run wrote none yet, or "
+    throw IoError(path, "no checkpoint '" + path.string() + "' to resume from (the run wrote none yet, or "
                              "--resume names another directory than the run's --out)");
   return restart_detail::unwrap_record(io::read_checkpoint_user(path), path.string());
 }
@@ -420,23 +307,15 @@ inline Record read_checkpoint_record(const std::filesystem::path& path) {
 /// with the same count), --checkpoint-every, --checkpoint-minutes,
 /// --stop-after-steps. `out` becomes DIR. `current()` lists the options'
 /// effective values after parsing. No-op without --resume.
-inline void resume_options(Cli& cli, const std::string& program, RestartOptions& r, std::string& out, int argc,
-                           const char* const* argv, const std::function<OptionValues()>& current) {
+inline void resume_options(Cli& cli, const std::string& program, RestartOptions& r, std::string& out,
+                           const std::function<OptionValues()>& current) {
   if (r.resume.empty()) return;
   const auto path = checkpoint_file(r.resume);
   const Record rec = read_checkpoint_record(path);
   if (rec.text("program") != program)
-    throw std::runtime_error("'" + path.string() + "' is a checkpoint of " + rec.text("program") + ", not of " +
+    throw IoError(path, "'" + path.string() + "' is a checkpoint of " + rec.text("program") + ", not of " +
                              program);
-  // The options given on this command line (every option takes a value).
-  std::vector<std::string> given;
-  for (int k = 1; k < argc; ++k) {
-    const std::string_view a = argv[k];
-    if (!a.starts_with("--")) continue;
-    const auto eq = a.find('=');
-    given.emplace_back(a.substr(2, eq == std::string_view::npos ? std::string_view::npos : eq - 2));
-    if (eq == std::string_view::npos) ++k;
-  }
+  const std::vector<std::string> given = cli.given();  // on this command line
   auto is_given = [&](const std::string& n) { return std::find(given.begin(), given.end(), n) != given.end(); };
   auto changeable = [](const std::string& n) {
     return n == "threads" || n == "checkpoint-every" || n == "checkpoint-minutes" || n == "stop-after-steps" ||
@@ -476,7 +355,7 @@ inline void resume_options(Cli& cli, const std::string& program, RestartOptions&
   try {
     cli.parse(int(av.size()), av.data());
   } catch (const UsageError& e) {
-    throw std::runtime_error("the options stored in '" + path.string() + "' do not suit this build of " + program +
+    throw IoError(path, "the options stored in '" + path.string() + "' do not suit this build of " + program +
                              ": " + e.what());
   }
   out = r.resume;
@@ -518,12 +397,12 @@ public:
       if (size == 0 && !std::filesystem::exists(f, ec)) continue;  // not written yet at the checkpoint
       const auto have = std::filesystem::file_size(f, ec);
       if (ec || have < size)
-        throw std::runtime_error("cannot resume: '" + f.string() + "' is " +
+        throw IoError(f, "cannot resume: '" + f.string() + "' is " +
                                  (ec ? std::string("missing") : "shorter than at the checkpoint (" +
                                                                     std::to_string(have) + " < " +
                                                                     std::to_string(size) + " bytes)"));
       std::filesystem::resize_file(f, size, ec);  // drop the rows after the checkpoint
-      if (ec) throw std::runtime_error("cannot cut '" + f.string() + "' back to the checkpoint: " + ec.message());
+      if (ec) throw IoError(f, "cannot cut '" + f.string() + "' back to the checkpoint: " + ec.message());
     }
     m_when.restart_at(s.step_count());
     if (rec.text("pdem_version") != version_string)
@@ -568,7 +447,7 @@ public:
     for (const auto& f : m_files) {
       std::error_code ec;
       const auto size = std::filesystem::exists(f, ec) ? std::filesystem::file_size(f, ec) : 0;
-      if (ec) throw std::runtime_error("cannot read the size of '" + f.string() + "': " + ec.message());
+      if (ec) throw IoError(f, "cannot read the size of '" + f.string() + "': " + ec.message());
       r.put_int("file:" + f.filename().string(), (long long)size);
     }
     counters(r);
