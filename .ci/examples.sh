@@ -21,6 +21,12 @@
 #   stack     summary.json names the first object to crack and its wall
 #             displacement; the snapshot at 10 mm and the state before the
 #             first crack exist.
+#   tour      README.md's tour block is examples/tour.cpp byte for byte; run,
+#             the wall load it records grows past twice the disc's weight.
+#   impact    the total momentum stays the sphere's to 1e-9 (no gravity, no
+#             walls), bonds break, contacts act, plate fragments fly.
+#   bending   the initial stiffness lies in 0.6-1.1 x Timoshenko's (the
+#             example's exit status), the load peaks and falls, PNG written.
 #
 # Elastic estimate of the initial slope: a disc of diameter D between two
 # rigid flat platens under the line load P' = P/t (plane strain, Roark's
@@ -49,7 +55,7 @@ t0=$SECONDS
 
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release \
   -DPDEM_BUILD_TESTS=OFF -DPDEM_BUILD_EXAMPLES=ON -DPDEM_BUILD_BENCH=OFF -DPDEM_WERROR=ON >/dev/null
-cmake --build "$build" -j2 --target dc_test crushable_stack
+cmake --build "$build" -j2 --target dc_test crushable_stack tour impact three_point_bending
 dc="$build/examples/dc_test"
 stack="$build/examples/crushable_stack"
 echo "examples: built in $((SECONDS - t0)) s"
@@ -117,9 +123,21 @@ t2=$SECONDS
 "$stack" --resolution 12 --travel 0.011 --threads 1 --out "$out/stack" | tee "$out/stack.log"
 echo "examples: crushable_stack ran in $((SECONDS - t2)) s"
 
+# ---------------------------------------------------- one-file examples ---
+# The README tour is examples/tour.cpp byte for byte; it, the impact and the
+# bending example run as printed (the last two at a small size) in their own
+# directories, one thread each; their checks are in the python block below.
+cmake -DREADME=README.md -DSOURCE=examples/tour.cpp -P cmake/pdemCheckReadmeTour.cmake
+t3=$SECONDS
+mkdir -p "$out/tour" && (cd "$out/tour" && OMP_NUM_THREADS=1 "$OLDPWD/$build/examples/tour")
+OMP_NUM_THREADS=1 "$build/examples/impact" "$out/impact" 24 | tee "$out/impact.log"
+# three_point_bending exits 3 when its initial stiffness leaves 0.6-1.1 x Timoshenko's.
+OMP_NUM_THREADS=1 "$build/examples/three_point_bending" "$out/bending" 10 | tee "$out/bending.log"
+echo "examples: tour, impact and three_point_bending ran in $((SECONDS - t3)) s"
+
 # --------------------------------------------------------------- checks ---
 python3 - "$out" <<'PY'
-import csv, json, math, os, struct, sys
+import csv, json, math, os, re, struct, sys
 import xml.etree.ElementTree as ET
 
 out = sys.argv[1]
@@ -294,6 +312,36 @@ check(isinstance(cr.get("first_crack_wall_displacement_m"), float), "stack: with
 b = s["before_first_crack"]
 check(b.get("wall_displacement_m") is not None and b["wall_displacement_m"] <= cr["first_crack_wall_displacement_m"],
       "stack: the stress snapshot precedes the first crack")
+
+# ------------------------------------------------- one-file examples ---
+# Tour: the lower wall moves up into the disc, so the force the disc exerts
+# on it (P, along -z) grows beyond the disc's weight rho pi (D/2)^2 t g.
+c = read_csv(os.path.join(out, "tour", "out", "tour", "disc.csv"))
+weight = 1900.0 * math.pi * 0.025 ** 2 * 0.025 * 9.81
+P = [-p for p in c["P"]]
+check(P[-1] > 2 * weight and P[-1] > P[len(P) // 2],
+      f"tour: the wall load grows past twice the disc's weight ({P[len(P) // 2]:.2f} N at mid-run, {P[-1]:.2f} N at "
+      f"the end, weight {weight:.2f} N)")
+check(os.path.exists(os.path.join(out, "tour", "out", "tour", "disc.ckpt")), "tour: checkpoint written")
+# Impact: no gravity, no walls: the momentum is the sphere's all along
+# (bond and contact forces come in equal and opposite pairs); the plate
+# breaks and its fragments move.
+c = read_csv(os.path.join(out, "impact", "impact.csv"))
+pz = c["momentum_z"]
+drift = max(abs(p - pz[0]) for p in pz) / abs(pz[0])
+check(drift < 1e-9, f"impact: momentum conserved to {drift:.1e} (relative) through the impact")
+check(c["broken_bonds"][-1] > 0 and c["contacts"][-1] > 0,
+      f"impact: {c['broken_bonds'][-1]:.0f} bonds broken, {c['contacts'][-1]:.0f} contacts at the end")
+log = open(os.path.join(out, "impact.log")).read()
+m = re.search(r"(\d+) plate nodes faster than", log)
+check(m is not None and int(m.group(1)) > 0, f"impact: fragments fly ({m.group(1) if m else '?'} plate nodes faster than v0/10)")
+# Bending: a load-deflection curve with a peak (the notch tip cracks); the
+# initial slope against Timoshenko is checked by the example itself.
+c = read_csv(os.path.join(out, "bending", "load_deflection.csv"))
+pk = max(c["load_N"])
+check(pk > 0 and c["load_N"][-1] < 0.9 * pk and c["broken_bonds"][-1] > c["broken_bonds"][0],
+      f"bending: the load peaks at {pk:.3f} N and falls to {c['load_N'][-1]:.3f} N as the notch cracks")
+check(png_ok(os.path.join(out, "bending", "load_deflection.png")), "bending: load_deflection.png is a PNG")
 
 print(f"examples: {len(failures)} check(s) failed" if failures else "examples: all output checks passed")
 sys.exit(1 if failures else 0)

@@ -84,3 +84,10 @@ add_test(NAME install_consumer
 set_tests_properties(install_consumer PROPERTIES
   TIMEOUT 600
   LABELS install)
+
+# readme_tour: README.md's tour is examples/tour.cpp byte for byte (the file
+# CI builds and runs), so the tour a reader copies compiles.
+add_test(NAME readme_tour
+  COMMAND "${CMAKE_COMMAND}" "-DREADME=${PROJECT_SOURCE_DIR}/README.md"
+    "-DSOURCE=${PROJECT_SOURCE_DIR}/examples/tour.cpp" -P "${PROJECT_SOURCE_DIR}/cmake/pdemCheckReadmeTour.cmake")
+set_tests_properties(readme_tour PROPERTIES LABELS docs)
