@@ -91,3 +91,10 @@ add_test(NAME readme_tour
   COMMAND "${CMAKE_COMMAND}" "-DREADME=${PROJECT_SOURCE_DIR}/README.md"
     "-DSOURCE=${PROJECT_SOURCE_DIR}/examples/tour.cpp" -P "${PROJECT_SOURCE_DIR}/cmake/pdemCheckReadmeTour.cmake")
 set_tests_properties(readme_tour PROPERTIES LABELS docs)
+
+# docs_extending_snippets: every "// [name]" region of
+# tests/docs/extending_test.cpp is in docs/extending.md verbatim.
+add_test(NAME docs_extending_snippets
+  COMMAND "${CMAKE_COMMAND}" "-DDOC=${PROJECT_SOURCE_DIR}/docs/extending.md"
+    "-DSOURCE=${PROJECT_SOURCE_DIR}/tests/docs/extending_test.cpp" -P "${PROJECT_SOURCE_DIR}/cmake/pdemCheckDocSnippets.cmake")
+set_tests_properties(docs_extending_snippets PROPERTIES LABELS docs)

@@ -1,0 +1,30 @@
+# cmake -DDOC=docs/extending.md -DSOURCE=tests/docs/extending_test.cpp -P cmake/pdemCheckDocSnippets.cmake
+#
+# Fails unless every region of SOURCE between a pair of marker lines
+# "// [name]" appears verbatim in DOC, so the snippets a reader copies from
+# the document are the code the test compiles and runs.
+file(READ "${SOURCE}" code)
+file(READ "${DOC}" doc)
+string(REGEX MATCHALL "// \\[[a-z-]+\\]\n" markers "${code}")
+list(REMOVE_DUPLICATES markers)
+list(LENGTH markers n)
+if(n EQUAL 0)
+  message(FATAL_ERROR "pdem: ${SOURCE} has no '// [name]' snippet markers")
+endif()
+foreach(m IN LISTS markers)
+  string(FIND "${code}" "${m}" a)
+  string(LENGTH "${m}" len)
+  math(EXPR a "${a} + ${len}")
+  string(SUBSTRING "${code}" ${a} -1 rest)
+  string(FIND "${rest}" "${m}" b)
+  if(b EQUAL -1)
+    message(FATAL_ERROR "pdem: snippet ${m} of ${SOURCE} is not closed")
+  endif()
+  string(SUBSTRING "${rest}" 0 ${b} snippet)
+  string(FIND "${doc}" "${snippet}" at)
+  if(at EQUAL -1)
+    string(STRIP "${m}" name)
+    message(FATAL_ERROR "pdem: snippet ${name} of ${SOURCE} is not in ${DOC} verbatim: change both")
+  endif()
+endforeach()
+message(STATUS "pdem: the ${n} snippets of ${SOURCE} are in ${DOC} verbatim")
