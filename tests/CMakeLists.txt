@@ -46,7 +46,7 @@ foreach(pdem_src IN LISTS pdem_test_sources)
   add_executable(${pdem_name} "${pdem_src}")
   target_link_libraries(${pdem_name} PRIVATE
     pdem::pdem pdem_doctest_main doctest::doctest pdem_warnings pdem_sanitize)
-  # tests/scenes/ check the example drivers' scene builders (examples/common/).
+  # tests/scenes/ check the paper drivers' scene builders (examples/paper/scenes.hpp).
   if(pdem_src MATCHES "^scenes/")
     target_include_directories(${pdem_name} PRIVATE "${PROJECT_SOURCE_DIR}/examples")
   endif()
@@ -90,3 +90,17 @@ add_test(NAME install_consumer
 set_tests_properties(install_consumer PROPERTIES
   TIMEOUT 600
   LABELS install)
+
+# readme_tour: README.md's tour is examples/tour.cpp byte for byte (the file
+# CI builds and runs), so the tour a reader copies compiles.
+add_test(NAME readme_tour
+  COMMAND "${CMAKE_COMMAND}" "-DREADME=${PROJECT_SOURCE_DIR}/README.md"
+    "-DSOURCE=${PROJECT_SOURCE_DIR}/examples/tour.cpp" -P "${PROJECT_SOURCE_DIR}/cmake/pdemCheckReadmeTour.cmake")
+set_tests_properties(readme_tour PROPERTIES LABELS docs)
+
+# docs_extending_snippets: every "// [name]" region of
+# tests/docs/extending_test.cpp is in docs/extending.md verbatim.
+add_test(NAME docs_extending_snippets
+  COMMAND "${CMAKE_COMMAND}" "-DDOC=${PROJECT_SOURCE_DIR}/docs/extending.md"
+    "-DSOURCE=${PROJECT_SOURCE_DIR}/tests/docs/extending_test.cpp" -P "${PROJECT_SOURCE_DIR}/cmake/pdemCheckDocSnippets.cmake")
+set_tests_properties(docs_extending_snippets PROPERTIES LABELS docs)

@@ -95,12 +95,12 @@ struct EnergyWatch {
     Json j = Json::object();
     const auto names = energy_columns(s);
     const auto values = energy_values(a);
-    for (std::size_t k = 0; k < names.size(); ++k) j.set(names[k], values[k]);
-    j.set("stored_initial_J", a.stored_initial);
-    j.set("max_abs_residual_J", max_abs_residual);
-    j.set("max_abs_residual_time_s", at_time);
-    j.set("max_abs_residual_over_work_in", a.work_in() != 0.0 ? max_abs_residual / std::abs(a.work_in()) : NAN);
-    j.set("final_residual_over_work_in", a.work_in() != 0.0 ? a.residual() / std::abs(a.work_in()) : NAN);
+    for (std::size_t k = 0; k < names.size(); ++k) j[names[k]] = values[k];
+    j["stored_initial_J"] = a.stored_initial;
+    j["max_abs_residual_J"] = max_abs_residual;
+    j["max_abs_residual_time_s"] = at_time;
+    j["max_abs_residual_over_work_in"] = a.work_in() != 0.0 ? max_abs_residual / std::abs(a.work_in()) : NAN;
+    j["final_residual_over_work_in"] = a.work_in() != 0.0 ? a.residual() / std::abs(a.work_in()) : NAN;
     return j;
   }
 };

@@ -1,7 +1,9 @@
 #pragma once
 /// Checkpoint and restart of the example drivers (issue 5, "long runs lose
-/// nothing"): the options, the signal handling and the bookkeeping that
-/// dc_test and crushable_stack share.
+/// nothing"): the options and the bookkeeping that dc_test and
+/// crushable_stack share. When to checkpoint and the signal handlers are
+/// the library's (pdem/io/checkpoint_schedule.hpp), and so is reading the
+/// driver's record back (io::read_checkpoint_user).
 ///
 ///   --checkpoint-every N     a checkpoint every N steps (0: off)
 ///   --checkpoint-minutes M   a checkpoint every M minutes of wall time (0: off)
@@ -11,7 +13,8 @@
 ///
 /// SIGINT and SIGTERM (Ctrl-C, `kill`, a batch system's time limit) finish
 /// the current step, write a checkpoint, and exit with 128 + the signal
-/// number after saying how to resume; a second signal kills at once.
+/// number after saying how to resume; a second signal kills at once
+/// (io::StopSignals).
 ///
 /// The checkpoint is one file, DIR/checkpoint.pdem, replaced atomically
 /// (pdem::io::save_checkpoint: the full solver state, verified by a
@@ -44,6 +47,7 @@
 #include "outputs.hpp"
 
 #include <pdem/io/checkpoint.hpp>
+#include <pdem/io/checkpoint_schedule.hpp>
 
 #include <algorithm>
 #include <charconv>
@@ -128,7 +132,7 @@ public:
     put_text(key, std::move(t));
   }
   void put_json(const std::string& key, const Json& j) { put_text(key, j.dump()); }
-  void put_jsons(const std::string& key, const std::vector<Json>& v) { put_json(key, Json(Json::Array(v))); }
+  void put_jsons(const std::string& key, const std::vector<Json>& v) { put_json(key, Json(v)); }
   void put_section(const std::string& key, const Section& s) {
     put_numbers(key + ".x", s.x);
     put_numbers(key + ".z", s.z);
@@ -139,7 +143,7 @@ public:
   bool has(const std::string& key) const { return find(key) != nullptr; }
   const std::string& text(const std::string& key) const {
     if (const std::string* v = find(key)) return *v;
-    throw std::runtime_error("the checkpoint has no '" + key + "' (written by another version of the driver?)");
+    throw IoError(m_where, "the checkpoint " + m_where + " has no '" + key + "' (written by another version of the driver?)");
   }
   double number(const std::string& key) const { return to_double(key, text(key)); }
   long long integer(const std::string& key) const {
@@ -162,32 +166,16 @@ public:
     return v;
   }
   Json json(const std::string& key) const {
-    const std::string& t = text(key);
-    std::size_t at = 0;
-    Json j = parse_json(t, at);
-    skip_space(t, at);
-    if (at != t.size()) throw bad(key);
-    return j;
-  }
-  std::vector<Json> jsons(const std::string& key) const {
-    const std::string& t = text(key);
-    std::vector<Json> out;
-    std::size_t at = 0;
-    skip_space(t, at);
-    if (at >= t.size() || t[at] != '[') throw bad(key);
-    ++at;
-    skip_space(t, at);
-    if (at < t.size() && t[at] == ']') return out;
-    for (;;) {
-      out.push_back(parse_json(t, at));
-      skip_space(t, at);
-      if (at < t.size() && t[at] == ',') {
-        ++at;
-        continue;
-      }
-      if (at < t.size() && t[at] == ']') return out;
+    try {
+      return Json::parse(text(key));
+    } catch (const Json::exception&) {
       throw bad(key);
     }
+  }
+  std::vector<Json> jsons(const std::string& key) const {
+    const Json j = json(key);
+    if (!j.is_array()) throw bad(key);
+    return j.get<std::vector<Json>>();
   }
   Section section(const std::string& key) const {
     Section s;
@@ -215,7 +203,8 @@ public:
   }
   static Record decode(std::string_view s, const std::string& where) {
     Record r;
-    auto fail = [&] { return std::runtime_error("the driver record of checkpoint '" + where + "' is malformed"); };
+    r.m_where = where;
+    auto fail = [&] { return IoError(where, "the driver record of checkpoint '" + where + "' is malformed"); };
     for (std::size_t at = 0; at < s.size();) {
       const std::size_t sp = s.find(' ', at), nl = s.find('\n', at);
       if (sp == std::string_view::npos || nl == std::string_view::npos || sp > nl) throw fail();
@@ -235,115 +224,17 @@ private:
       if (k == key) return &v;
     return nullptr;
   }
-  static std::runtime_error bad(const std::string& key) {
-    return std::runtime_error("the checkpoint's '" + key + "' is malformed");
+  IoError bad(const std::string& key) const {
+    return IoError(m_where, "the '" + key + "' of checkpoint '" + m_where + "' is malformed");
   }
-  static double to_double(const std::string& key, std::string_view t) {
+  double to_double(const std::string& key, std::string_view t) const {
     double v = 0.0;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
     if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size()) throw bad(key);
     return v;
   }
-  static void skip_space(const std::string& t, std::size_t& at) {
-    while (at < t.size() && (t[at] == ' ' || t[at] == '\n' || t[at] == '\t' || t[at] == '\r')) ++at;
-  }
-  // Reads back what Json::dump() writes (null, booleans, numbers, strings
-  // with its escapes, arrays, objects).
-  static Json parse_json(const std::string& t, std::size_t& at) {
-    auto fail = [] { return std::runtime_error("a JSON value of the checkpoint is malformed"); };
-    skip_space(t, at);
-    if (at >= t.size()) throw fail();
-    auto word = [&](std::string_view w) {
-      if (t.compare(at, w.size(), w) != 0) throw fail();
-      at += w.size();
-    };
-    const char c = t[at];
-    if (c == 'n') {
-      word("null");
-      return Json();
-    }
-    if (c == 't' || c == 'f') {
-      word(c == 't' ? "true" : "false");
-      return Json(c == 't');
-    }
-    if (c == '"') return Json(parse_string(t, at));
-    if (c == '[') {
-      ++at;
-      Json::Array a;
-      skip_space(t, at);
-      if (at < t.size() && t[at] == ']') {
-        ++at;
-        return Json(std::move(a));
-      }
-      for (;;) {
-        a.push_back(parse_json(t, at));
-        skip_space(t, at);
-        if (at >= t.size() || (t[at] != ',' && t[at] != ']')) throw fail();
-        if (t[at++] == ']') return Json(std::move(a));
-      }
-    }
-    if (c == '{') {
-      ++at;
-      Json o = Json::object();
-      skip_space(t, at);
-      if (at < t.size() && t[at] == '}') {
-        ++at;
-        return o;
-      }
-      for (;;) {
-        skip_space(t, at);
-        if (at >= t.size() || t[at] != '"') throw fail();
-        std::string key = parse_string(t, at);
-        skip_space(t, at);
-        if (at >= t.size() || t[at] != ':') throw fail();
-        ++at;
-        o.set(key, parse_json(t, at));
-        skip_space(t, at);
-        if (at >= t.size() || (t[at] != ',' && t[at] != '}')) throw fail();
-        if (t[at++] == '}') return o;
-      }
-    }
-    double v = 0.0;
-    const auto r = std::from_chars(t.data() + at, t.data() + t.size(), v);
-    if (r.ec != std::errc()) throw fail();
-    at = std::size_t(r.ptr - t.data());
-    return Json(v);
-  }
-  static std::string parse_string(const std::string& t, std::size_t& at) {
-    auto fail = [] { return std::runtime_error("a JSON string of the checkpoint is malformed"); };
-    std::string s;
-    for (++at; at < t.size(); ++at) {
-      const char c = t[at];
-      if (c == '"') {
-        ++at;
-        return s;
-      }
-      if (c != '\\') {
-        s += c;
-        continue;
-      }
-      if (++at >= t.size()) throw fail();
-      switch (t[at]) {
-        case '"': s += '"'; break;
-        case '\\': s += '\\'; break;
-        case 'n': s += '\n'; break;
-        case 't': s += '\t'; break;
-        case 'r': s += '\r'; break;
-        case 'u': {  // Json::dump() writes \u00XX for control characters only
-          unsigned v = 0;
-          const auto r = std::from_chars(t.data() + at + 1, t.data() + std::min(t.size(), at + 5), v, 16);
-          if (r.ec != std::errc() || r.ptr != t.data() + at + 5 || v > 0x7f) throw fail();
-          s += char(v);
-          at += 4;
-          break;
-        }
-        default: throw fail();
-      }
-    }
-    throw fail();
-  }
-
   std::vector<std::pair<std::string, std::string>> m_entries;
+  std::string m_where;  // the checkpoint it was read from, for messages
 };
 
 /// A driver's options as (name, value) pairs, each value a text its --name
@@ -377,35 +268,14 @@ namespace restart_detail {
 
 inline constexpr char record_magic[8] = {'P', 'D', 'E', 'M', 'R', 'U', 'N', '1'};
 
-/// The user bytes of a driver checkpoint: the encoded record, its length
-/// and a magic, so the record can be found from the end of the file
-/// without rebuilding the solver (--resume reads the options first).
-inline std::string wrap_record(const Record& r) {
-  std::string s = r.encode();
-  const std::uint64_t n = s.size();
-  s.append(reinterpret_cast<const char*>(&n), sizeof n);
-  s.append(record_magic, sizeof record_magic);
-  return s;
-}
+/// The user bytes of a driver checkpoint: the encoded record and a magic
+/// that says a pdem example driver wrote it.
+inline std::string wrap_record(const Record& r) { return r.encode() + std::string(record_magic, sizeof record_magic); }
 
 inline Record unwrap_record(std::string_view user, const std::string& where) {
-  if (user.size() < 16 || std::memcmp(user.data() + user.size() - 8, record_magic, 8) != 0)
-    throw std::runtime_error("checkpoint '" + where + "' was not written by a pdem example driver (no driver record)");
-  std::uint64_t n = 0;
-  std::memcpy(&n, user.data() + user.size() - 16, 8);
-  if (n != user.size() - 16) throw std::runtime_error("the driver record of checkpoint '" + where + "' is malformed");
-  return Record::decode(user.substr(0, user.size() - 16), where);
-}
-
-/// The second SIGINT/SIGTERM kills at once (e.g. when a checkpoint hangs on
-/// a full disk); the first only sets pdem's stop flag.
-extern "C" inline void restart_stop_handler(int sig) {
-  if (io::detail::g_stop_signal != 0) {
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-    return;
-  }
-  io::detail::g_stop_signal = sig;
+  if (user.size() < 8 || std::memcmp(user.data() + user.size() - 8, record_magic, 8) != 0)
+    throw IoError(where, "checkpoint '" + where + "' was not written by a pdem example driver (no driver record)");
+  return Record::decode(user.substr(0, user.size() - 8), where);
 }
 
 inline std::string shell_quote(const std::string& s) {
@@ -419,35 +289,15 @@ inline std::string shell_quote(const std::string& s) {
 
 }  // namespace restart_detail
 
-/// Reads the driver record of the checkpoint `path` without a solver: the
-/// whole file is verified (magic, checksum) first, so a corrupt or
-/// truncated checkpoint is refused before any output is touched.
+/// Reads the driver record of the checkpoint `path` without a solver
+/// (io::read_checkpoint_user: the whole file is verified first, so a
+/// corrupt or truncated checkpoint is refused before any output is touched).
 inline Record read_checkpoint_record(const std::filesystem::path& path) {
-  const std::string p = path.string();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
-    throw std::runtime_error("no checkpoint '" + p + "' to resume from (the run wrote none yet, or --resume names "
-                             "another directory than the run's --out)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open checkpoint '" + p + "'");
-  const std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (buf.size() < sizeof io::detail::checkpoint_magic + 8 ||
-      std::memcmp(buf.data(), io::detail::checkpoint_magic, sizeof io::detail::checkpoint_magic) != 0)
-    throw std::runtime_error("'" + p + "' is not a pdem checkpoint (bad magic)");
-  io::detail::Fnv1a sum;
-  sum.add(buf.data(), buf.size() - 8);
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
-  if (stored != sum.h)
-    throw std::runtime_error("checkpoint '" + p + "' is corrupt (checksum mismatch): it cannot be resumed from");
-  // The user bytes end just before the checksum; their length is inside.
-  const std::string_view body(buf.data(), buf.size() - 8);
-  if (body.size() < 16) throw std::runtime_error("checkpoint '" + p + "' is truncated");
-  std::uint64_t n = 0;
-  std::memcpy(&n, body.data() + body.size() - 16, 8);
-  if (std::memcmp(body.data() + body.size() - 8, restart_detail::record_magic, 8) != 0 || n + 24 > body.size())
-    throw std::runtime_error("checkpoint '" + p + "' was not written by a pdem example driver (no driver record)");
-  return restart_detail::unwrap_record(body.substr(body.size() - 16 - n), p);
+    throw IoError(path, "no checkpoint '" + path.string() + "' to resume from (the run wrote none yet, or "
+                             "--resume names another directory than the run's --out)");
+  return restart_detail::unwrap_record(io::read_checkpoint_user(path), path.string());
 }
 
 /// For --resume: replaces the options parsed from the command line by those
@@ -457,23 +307,15 @@ inline Record read_checkpoint_record(const std::filesystem::path& path) {
 /// with the same count), --checkpoint-every, --checkpoint-minutes,
 /// --stop-after-steps. `out` becomes DIR. `current()` lists the options'
 /// effective values after parsing. No-op without --resume.
-inline void resume_options(Cli& cli, const std::string& program, RestartOptions& r, std::string& out, int argc,
-                           const char* const* argv, const std::function<OptionValues()>& current) {
+inline void resume_options(Cli& cli, const std::string& program, RestartOptions& r, std::string& out,
+                           const std::function<OptionValues()>& current) {
   if (r.resume.empty()) return;
   const auto path = checkpoint_file(r.resume);
   const Record rec = read_checkpoint_record(path);
   if (rec.text("program") != program)
-    throw std::runtime_error("'" + path.string() + "' is a checkpoint of " + rec.text("program") + ", not of " +
+    throw IoError(path, "'" + path.string() + "' is a checkpoint of " + rec.text("program") + ", not of " +
                              program);
-  // The options given on this command line (every option takes a value).
-  std::vector<std::string> given;
-  for (int k = 1; k < argc; ++k) {
-    const std::string_view a = argv[k];
-    if (!a.starts_with("--")) continue;
-    const auto eq = a.find('=');
-    given.emplace_back(a.substr(2, eq == std::string_view::npos ? std::string_view::npos : eq - 2));
-    if (eq == std::string_view::npos) ++k;
-  }
+  const std::vector<std::string> given = cli.given();  // on this command line
   auto is_given = [&](const std::string& n) { return std::find(given.begin(), given.end(), n) != given.end(); };
   auto changeable = [](const std::string& n) {
     return n == "threads" || n == "checkpoint-every" || n == "checkpoint-minutes" || n == "stop-after-steps" ||
@@ -513,7 +355,7 @@ inline void resume_options(Cli& cli, const std::string& program, RestartOptions&
   try {
     cli.parse(int(av.size()), av.data());
   } catch (const UsageError& e) {
-    throw std::runtime_error("the options stored in '" + path.string() + "' do not suit this build of " + program +
+    throw IoError(path, "the options stored in '" + path.string() + "' do not suit this build of " + program +
                              ": " + e.what());
   }
   out = r.resume;
@@ -528,17 +370,10 @@ public:
   Checkpointer(std::string program, const RestartOptions& opt, std::filesystem::path dir, OptionValues options,
                std::string argv0)
       : m_program(std::move(program)), m_opt(opt), m_dir(std::move(dir)), m_options(std::move(options)),
-        m_argv0(std::move(argv0)), m_last(clock::now()) {
-    std::signal(SIGINT, restart_detail::restart_stop_handler);
-    std::signal(SIGTERM, restart_detail::restart_stop_handler);
-  }
+        m_argv0(std::move(argv0)),
+        m_when({.every_steps = opt.every, .every_minutes = opt.minutes, .stop_after_steps = opt.stop_after}) {}
   Checkpointer(const Checkpointer&) = delete;
   Checkpointer& operator=(const Checkpointer&) = delete;
-  /// Signals kill again once the run is over (e.g. during the final plots).
-  ~Checkpointer() {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
-  }
 
   bool resuming() const noexcept { return !m_opt.resume.empty(); }
   std::filesystem::path path() const { return checkpoint_file(m_dir); }
@@ -562,14 +397,14 @@ public:
       if (size == 0 && !std::filesystem::exists(f, ec)) continue;  // not written yet at the checkpoint
       const auto have = std::filesystem::file_size(f, ec);
       if (ec || have < size)
-        throw std::runtime_error("cannot resume: '" + f.string() + "' is " +
+        throw IoError(f, "cannot resume: '" + f.string() + "' is " +
                                  (ec ? std::string("missing") : "shorter than at the checkpoint (" +
                                                                     std::to_string(have) + " < " +
                                                                     std::to_string(size) + " bytes)"));
       std::filesystem::resize_file(f, size, ec);  // drop the rows after the checkpoint
-      if (ec) throw std::runtime_error("cannot cut '" + f.string() + "' back to the checkpoint: " + ec.message());
+      if (ec) throw IoError(f, "cannot cut '" + f.string() + "' back to the checkpoint: " + ec.message());
     }
-    m_start = s.step_count();
+    m_when.restart_at(s.step_count());
     if (rec.text("pdem_version") != version_string)
       std::printf("%s: note: the checkpoint was written by pdem %s, this is %s: the continuation may differ from an "
                   "uninterrupted run\n",
@@ -588,15 +423,10 @@ public:
   /// stopped().
   template <class S, class F>
   bool before_step(const S& s, F&& counters) {
-    const long long step = s.step_count(), done = step - m_start;
-    const bool signalled = io::stop_requested() != 0;
-    const bool stop_after = m_opt.stop_after > 0 && done >= m_opt.stop_after;
-    const bool periodic = done > 0 && m_opt.every > 0 && step % m_opt.every == 0;
-    const bool timed = done > 0 && m_opt.minutes > 0.0 &&
-                       std::chrono::duration<double>(clock::now() - m_last).count() >= 60.0 * m_opt.minutes;
-    if (!(signalled || stop_after || periodic || timed)) return false;
+    const io::CheckpointReason why = m_when.due(s.step_count());
+    if (why == io::CheckpointReason::none) return false;
     save(s, counters);
-    m_stop = signalled ? io::stop_requested() : stop_after ? -1 : 0;
+    m_stop = why == io::CheckpointReason::signal ? io::stop_requested() : why == io::CheckpointReason::stop_after ? -1 : 0;
     return m_stop != 0;
   }
 
@@ -617,12 +447,12 @@ public:
     for (const auto& f : m_files) {
       std::error_code ec;
       const auto size = std::filesystem::exists(f, ec) ? std::filesystem::file_size(f, ec) : 0;
-      if (ec) throw std::runtime_error("cannot read the size of '" + f.string() + "': " + ec.message());
+      if (ec) throw IoError(f, "cannot read the size of '" + f.string() + "': " + ec.message());
       r.put_int("file:" + f.filename().string(), (long long)size);
     }
     counters(r);
     io::save_checkpoint(s, path(), restart_detail::wrap_record(r));
-    m_last = clock::now();
+    m_when.written();
     ++m_written;
   }
 
@@ -648,15 +478,15 @@ public:
   long long written() const noexcept { return m_written; }
 
 private:
-  using clock = std::chrono::steady_clock;
+  io::StopSignals m_signals;  // SIGINT/SIGTERM stop the run while the Checkpointer lives
   std::string m_program;
   RestartOptions m_opt;
   std::filesystem::path m_dir;
   OptionValues m_options;
   std::string m_argv0;
   std::vector<std::filesystem::path> m_files;
-  clock::time_point m_last;
-  long long m_start = 0, m_written = 0;
+  io::CheckpointSchedule m_when;
+  long long m_written = 0;
   int m_stop = 0;
 };
 
