@@ -452,7 +452,7 @@ set key off
 
 CURVE_PANELS = [  # title, run ids
     ("resolution (0.01 m/s)", ["res12", "res16", "res24", "res32", "res40", "res48", "res56", "ref"]),
-    ("N = 24: loading rate, local damping, ADR", ["rate24_0.003", "res24", "rate24_0.03", "rate24_0.1",
+    ("N = 24: loading rate, local damping, ADR", ["rate24_0.001", "rate24_0.003", "res24", "rate24_0.03", "rate24_0.1",
                                                   "damp0.3_0.1", "adr_0.01", "adr_0.03"]),
 ]
 

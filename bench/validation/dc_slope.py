@@ -75,7 +75,7 @@ def main():
                     help="the paper's slope [Pa per unit strain]: 13 kPa at 2.6 %% (default 5e5)")
     a = ap.parse_args()
     print(f"fit over {a.lo / 1e3:g}-{a.hi / 1e3:g} kPa of the rising branch; slopes in kPa per % axial strain\n")
-    print("| N | wall-travel slope | disc-shortening slope | contact share of the travel | elastic, plane strain "
+    print("| N, rate | wall-travel slope | disc-shortening slope | contact share of the travel | elastic, plane strain "
           "(Roark / Johnson) | elastic, plane stress (Roark / Johnson) | wall / paper |")
     print("|---|---:|---:|---:|---|---|---:|")
     for run in a.runs:
@@ -99,7 +99,7 @@ def main():
         share = (comp[-1] - comp[0]) / d_travel if d_travel > 0 else math.nan
         el = elastic_slopes(E, 0.25, D, h, 0.5 * (a.lo + a.hi))
         pct = 1e-5  # Pa per unit strain -> kPa per %
-        print(f"| {summ['resolution']} | {k_wall * pct:.2f} (R^2 {r2w:.3f}) | {k_disc * pct:.2f} (R^2 {r2d:.3f}) | "
+        print(f"| {summ['resolution']}, {p['rate_m_per_s']:g} m/s | {k_wall * pct:.2f} (R^2 {r2w:.3f}) | {k_disc * pct:.2f} (R^2 {r2d:.3f}) | "
               f"{100 * share:.1f} % | {el['plane strain, Roark 1/3'] * pct:.2f} / "
               f"{el['plane strain, Johnson -1/2'] * pct:.2f} | {el['plane stress, Roark 1/3'] * pct:.2f} / "
               f"{el['plane stress, Johnson -1/2'] * pct:.2f} | {k_wall / a.paper_slope:.2f} |")
