@@ -79,6 +79,7 @@ public:
   }
   void raw(void* p, std::size_t n) {
     if (m_pos + n > m_buf.size()) throw IoError(m_path, "pdem: checkpoint '" + m_path + "' is truncated");
+    if (n == 0) return;  // p may be an empty vector's null data(): memcpy must not see it
     std::memcpy(p, m_buf.data() + m_pos, n);
     m_pos += n;
   }
