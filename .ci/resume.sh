@@ -7,7 +7,7 @@
 #   bitwise   a run stopped by --stop-after-steps and resumed twice ends
 #             with the uninterrupted run's outputs, byte for byte: every CSV
 #             (the drivers' own and the Recorder's), PVD, VTU and section
-#             data file, and summary.json but for its timings, command and contact rebuild count
+#             data file, and summary.json but for its timings, phase costs, command and contact rebuild count
 #             (a cost figure; a resumed process counts its own).
 #   ADR       the same stop and resume with --integrator adr.
 #   SIGTERM   a driver signalled while stepping finishes the step, writes a
@@ -63,7 +63,7 @@ bad = [f for f in files if not os.path.exists(os.path.join(got, f))
        or not filecmp.cmp(os.path.join(ref, f), os.path.join(got, f), shallow=False)]
 def summary(d):
     s = json.load(open(os.path.join(d, "summary.json")))
-    for k in ("wall_time_s", "cpu_time_s", "setup_time_s", "command", "contact_rebuilds"):
+    for k in ("wall_time_s", "cpu_time_s", "setup_time_s", "command", "contact_rebuilds", "contact_rebuild_causes", "phase_costs"):
         s.pop(k, None)
     return s
 if summary(ref) != summary(got):

@@ -29,6 +29,7 @@
 #include "support/driver.hpp"
 #include "support/energy_columns.hpp"
 #include "support/outputs.hpp"
+#include "support/phase_costs.hpp"
 #include "support/progress.hpp"
 #include "support/restart.hpp"
 #include "paper/scenes.hpp"
@@ -94,6 +95,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   cfg.dt = o.run.dt_given ? o.run.dt : 0.0;
   cfg.dt_safety = o.run.dt_safety;
   cfg.contact.skin = o.run.skin;
+  cfg.contact.row_updates = o.run.contact_updates == "rows";
   S s(st.scene, law, cfg);
   const int bottom = s.add_wall(Wall{.point = Vec3d(0.0, 0.0, st.lower_wall_z()),
                                      .normal = Vec3d(0.0, 0.0, 1.0),
@@ -162,6 +164,8 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   for (const auto& b : bodies) cols.push_back("core_broken_fraction_" + b.name);
   cols.insert(cols.end(), {"kinetic_energy_J", "time_s", "contacts"});
   EnergyWatch energy;
+  // Phases of the run: no disc cracked yet, some cracked, all three cracked.
+  PhaseCosts phases({"intact", "cracking", "rubble"});
   io::CsvSeries curve(out / "wall_force.csv", with_energy_columns(s, cols),
                       ck.resuming() ? io::CsvSeries::Mode::append : io::CsvSeries::Mode::truncate);
   auto curve_row = [&](bool energy_now) {
@@ -273,7 +277,14 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     j["bonds"] = s.num_bonds();
     j["steps"] = s.step_count();
     j["steps_planned"] = n_steps;
+    j["phase_costs"] = phases.json();
     j["contact_rebuilds"] = s.contact_rebuilds();  // of this process (a resumed run counts from the resume)
+    {
+      const RebuildCauses c = s.contact_rebuild_causes();
+      j["contact_rebuild_causes"] = Json{{"requested", c.requested}, {"wall", c.wall}, {"new_candidate", c.new_candidate},
+                                         {"moved", c.moved},
+                                         {"of_which_row_updates", c.row_updates}};
+    }
     j["simulated_time_s"] = s.time();
     j["wall_time_s"] = wall_time();
     j["setup_time_s"] = setup_s;
@@ -334,6 +345,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     r.put_numbers("before", {before_disp, before_time, peak_force, peak_force_disp});
     r.put_int("before_step", before_step);
     r.put_numbers("energy_watch", energy.numbers());
+    r.put_numbers("phase_costs", phases.numbers());
   };
   if (ck.resuming()) {
     next_target = std::size_t(resumed.integer("next_target"));
@@ -352,6 +364,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     before_disp = b[0], before_time = b[1], peak_force = b[2], peak_force_disp = b[3];
     before_step = resumed.integer("before_step");
     energy.restore(resumed.numbers("energy_watch"));
+    phases.restore(resumed.numbers("phase_costs"));
     write_summary("running");
   }
   Progress progress(5.0, 60.0);
@@ -361,7 +374,9 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
       write_summary("stopped");
       return ck.stopped(s);
     }
-    s.step();
+    const auto cracked = std::count_if(crack_disp.begin(), crack_disp.end(), [](double d) { return std::isfinite(d); });
+    phases.step(cracked == 0 ? 0 : std::size_t(cracked) < nb ? 1 : 2, s.num_nodes(), [&] { return s.contact_rebuilds(); },
+                [&] { s.step(); });
     const double u = displacement();
     if (next_target < std::size(snapshot_displacements) && snapshot_displacements[next_target] <= o.travel + 1e-12 &&
         u >= snapshot_displacements[next_target] - 1e-12) {
@@ -459,6 +474,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   for (std::size_t b = 0; b < nb; ++b)
     if (std::isfinite(crack_disp[b])) std::printf(" %s %.2f mm", bodies[b].name.c_str(), 1e3 * crack_disp[b]);
   std::printf(" (paper: lower, then upper, middle from about 40 mm); %s\n", format_duration(wall_time()).c_str());
+  std::printf("crushable_stack: phase costs: %s\n", phases.line().c_str());
   std::printf("crushable_stack: outputs in %s (wall_force.png, stack.pvd, summary.json)\n", out.string().c_str());
   return 0;
 }

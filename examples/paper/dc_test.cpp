@@ -110,6 +110,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   cfg.dt = o.run.dt_given ? o.run.dt : 0.0;
   cfg.dt_safety = o.run.dt_safety;
   cfg.contact.skin = o.run.skin;
+  cfg.contact.row_updates = o.run.contact_updates == "rows";
   cfg.partial_volume = o.partial_volume;
   cfg.surface_correction = o.surface_correction;
   S s(dc.scene, law, cfg, {}, integ);

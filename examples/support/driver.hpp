@@ -55,6 +55,7 @@ struct RunOptions {
   int threads = 0;              ///< OpenMP threads; 0 = all
   double skin = 1.0;            ///< contact Verlet skin as a fraction of h (ContactConfig::skin) [-]; 1.0: fewest
                                 ///< rebuilds after fracture (stack N = 16: 61 s CPU vs 71 s at 0.5), same results
+  std::string contact_updates = "rows";  ///< ContactConfig::row_updates: "rows" (true) or "full" (false)
   std::string out;              ///< output directory
   MaterialOptions mat;
   bool dt_given = false, dt_safety_given = false;
@@ -89,6 +90,10 @@ inline void add_common_options(Cli& cli, RunOptions& o, const std::string& rate_
              "Verlet skin of the contact lists as a fraction of h: lists hold pairs closer than h (1 + skin) and "
              "are rebuilt when a node has moved skin h / 2 (a cost knob: results do not depend on it)",
              [](double v) { return v > 0.0 && v <= 2.0; }, "must lie in (0, 2]");
+  cli.choice("contact-updates", o.contact_updates,
+             "how the contact lists follow a few fast nodes: rows = re-list only their rows, full = rebuild every "
+             "list (a cost knob: results are bitwise the same)",
+             {"rows", "full"});
   cli.choice("out", o.out, "output directory (created if missing)", {});
   cli.number("E", o.mat.E, "Young's modulus [Pa]", positive, "must be > 0");
   cli.number("sigma-u", o.mat.sigma_u, "tensile strength of the bond law [Pa] (s1 = sigma_u / E)", positive,
@@ -186,6 +191,7 @@ inline Json parameters_json(const RunOptions& o, double h, double dt, double sta
   p["precision"] = o.precision;
   p["threads"] = threads;
   p["contact_skin"] = o.skin;
+  p["contact_updates"] = o.contact_updates;
   p["E_Pa"] = o.mat.E;
   p["sigma_u_Pa"] = o.mat.sigma_u;
   p["Gf_J_per_m2"] = o.mat.Gf;

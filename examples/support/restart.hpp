@@ -251,6 +251,7 @@ inline OptionValues common_option_values(const RunOptions& o) {
                      {"precision", o.precision},
                      {"threads", std::to_string(o.threads)},
                      {"contact-skin", format_number(o.skin)},
+                     {"contact-updates", o.contact_updates},
                      {"E", format_number(o.mat.E)},
                      {"sigma-u", format_number(o.mat.sigma_u)},
                      {"Gf", format_number(o.mat.Gf)},

@@ -431,6 +431,11 @@ public:
     if constexpr (Contact::enabled) return m_contact.num_contact_rows();
     else return 0;
   }
+  /// Observer hook: the key of `row` for fixed-order sums (ContactEngine::contact_row_key).
+  std::size_t contact_row_key(std::size_t row) const noexcept {
+    if constexpr (Contact::enabled) return m_contact.contact_row_key(row, m_state.size());
+    else return row;
+  }
   /// Observer hook: visits the touching contacts of `row` (ContactEngine::visit_contact_row).
   template <class V>
   void visit_contact_row(std::size_t row, V&& v) const {
@@ -560,6 +565,11 @@ public:
   long long contact_rebuilds() const noexcept {
     if constexpr (Contact::enabled) return m_contact.rebuilds();
     else return 0;
+  }
+  /// Why the contact lists were rebuilt (this process), by cause.
+  RebuildCauses contact_rebuild_causes() const noexcept {
+    if constexpr (Contact::enabled) return m_contact.rebuild_causes();
+    else return {};
   }
   /// Rebuilds the contact lists at the next force evaluation (history kept).
   void rebuild_contacts() noexcept {

@@ -63,6 +63,19 @@ index_t node_at(const DemSolver& s, const Vec3d& p) {
   return -1;
 }
 
+// Sets the OpenMP thread count for its lifetime.
+struct ThreadCount {
+#ifdef _OPENMP
+  int saved = omp_get_max_threads();
+  explicit ThreadCount(int n) { omp_set_num_threads(n); }
+  ~ThreadCount() { omp_set_num_threads(saved); }
+#else
+  explicit ThreadCount(int) {}
+#endif
+  ThreadCount(const ThreadCount&) = delete;
+  ThreadCount& operator=(const ThreadCount&) = delete;
+};
+
 // A cube of n^3 nodes, every bond broken: a DEM packing of touching spheres,
 // with random velocities (fixed seed) and a floor.
 DemSolver packing(int n, double h, bool filter = true) {
@@ -79,6 +92,25 @@ DemSolver packing(int n, double h, bool filter = true) {
   for (std::size_t i = 0; i < s.num_nodes(); ++i) s.state().v.set(i, Vec3d(u(rng), u(rng), u(rng)));
   s.add_wall({.point = {0, 0, 0}, .normal = {0, 0, 1}, .friction = 0.3, .name = "floor"});
   s.set_time_step(0.5 * s.stable_dt());
+  return s;
+}
+
+// A cube of n h (corner at (0, 0, z0)) under gravity with 30 % of the bonds
+// of its half x < n h / 2 broken at random (from rng): fragments and loose
+// nodes there, an intact interior in the other half.
+DemSolver half_broken_block(int n, double h, double z0, const ContactConfig& contact, std::mt19937_64& rng) {
+  Scene scene(h);
+  scene.add_body(Box(Vec3d(0, 0, z0), Vec3d(n * h, n * h, z0 + n * h)), soft(), "block");
+  SolverConfig cfg;
+  cfg.quiet = true;
+  cfg.gravity = {0, 0, -9.81};
+  cfg.contact = contact;
+  DemSolver s(scene, unbreakable(1e7, h), cfg);
+  std::uniform_real_distribution<double> u(0, 1);
+  const Families& fam = s.families();
+  for (std::size_t i = 0; i < s.num_nodes(); ++i)
+    for (offset_t k = fam.offsets[i]; k < fam.offsets[i + 1]; ++k)
+      if (s.state().X.x[i] < 0.5 * n * h && u(rng) < 0.3) s.bond_history()[std::size_t(k)] = Law::broken_history();
   return s;
 }
 
@@ -131,17 +163,9 @@ TEST_CASE("candidates: nodes within a horizon of the surface, plus nodes that lo
 TEST_CASE("momentum: node-node contact forces sum to zero to round-off; 1 and 2 threads give identical bits") {
   // 8000 free spheres, enough pairs for the contact loops to run in parallel.
   auto run = [](int threads) {
-#ifdef _OPENMP
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
-#else
-    (void)threads;
-#endif
+    const ThreadCount tc(threads);
     DemSolver s = packing(20, 1e-3);
     s.run(60);
-#ifdef _OPENMP
-    omp_set_num_threads(saved);
-#endif
     return s;
   };
   DemSolver s1 = run(1);
@@ -169,21 +193,11 @@ TEST_CASE("momentum: node-node contact forces sum to zero to round-off; 1 and 2 
 TEST_CASE("candidate filtering changes nothing: filtered and unfiltered runs give identical bits") {
   const double h = 1e-3;
   auto run = [&](bool filter) {
-    Scene scene(h);
-    scene.add_body(Box(Vec3d::Zero(), Vec3d::Constant(12 * h)), soft(), "block");
-    SolverConfig cfg;
-    cfg.quiet = true;
-    cfg.gravity = {0, 0, -9.81};
-    cfg.contact.filter_candidates = filter;
-    DemSolver s(scene, unbreakable(1e7, h), cfg);
+    ContactConfig cc;
+    cc.filter_candidates = filter;
     std::mt19937_64 rng(7);
+    DemSolver s = half_broken_block(12, h, 0.0, cc, rng);
     std::uniform_real_distribution<double> u(0, 1);
-    // 30 % of the bonds of the half x < 6 h broken: fragments and loose nodes
-    // there, an intact interior in the other half.
-    const Families& fam = s.families();
-    for (std::size_t i = 0; i < s.num_nodes(); ++i)
-      for (offset_t k = fam.offsets[i]; k < fam.offsets[i + 1]; ++k)
-        if (s.state().X.x[i] < 6 * h && u(rng) < 0.3) s.bond_history()[std::size_t(k)] = Law::broken_history();
     for (std::size_t i = 0; i < s.num_nodes(); ++i) s.state().v.set(i, 0.05 * Vec3d(u(rng), u(rng), u(rng)));
     s.add_wall({.point = {0, 0, 0}, .normal = {0, 0, 1}, .friction = 0.3});
     s.set_time_step(0.5 * s.stable_dt());
@@ -426,5 +440,66 @@ TEST_CASE("the contact step limit holds for a compressed frictional packing: 0.9
     const double U0 = 3.0 * n * n * (n + 1) * 8.0 / 15.0 * Es * std::sqrt(0.5 * R) * std::pow(dn, 2.5);
     MESSAGE("mu " << mu << ": largest kinetic energy " << ke_max / U0 << " of the stored contact energy");
     CHECK(ke_max < U0);
+  }
+}
+
+TEST_CASE("row updates change nothing: re-listing only the rows of fast nodes and new candidates gives the bits of full rebuilds") {
+  // A block with 30 % of the bonds of one half broken, thrown against a
+  // floor; a few loose nodes shot off at 3 m/s (each crosses skin h / 2 in a
+  // few steps), and bonds of intact interior nodes broken during the run
+  // (new candidates).
+  const double h = 1e-3;
+  auto run = [&](bool rows, int threads) {
+    const ThreadCount tc(threads);
+    ContactConfig cc;
+    cc.row_updates = rows;
+    std::mt19937_64 rng(11);
+    DemSolver s = half_broken_block(14, h, 0.2 * h, cc, rng);
+    std::uniform_real_distribution<double> u(0, 1);
+    const Families& fam = s.families();
+    std::vector<index_t> loose;
+    for (std::size_t i = 0; i < s.num_nodes(); ++i) s.state().v.set(i, Vec3d(0.02 * u(rng), 0.02 * u(rng), -0.1));
+    // Free a few surface nodes entirely and shoot them off.
+    for (std::size_t i = 0; i < s.num_nodes() && loose.size() < 6; ++i) {
+      const Vec3d X = s.state().X.get(i);
+      if (X.x() > 0.6 * h || std::abs(X.y() - 7 * h) > 3 * h || std::abs(X.z() - 7.2 * h) > 3 * h) continue;
+      loose.push_back(index_t(i));
+    }
+    for (index_t i : loose) {
+      for (offset_t k = fam.offsets[std::size_t(i)]; k < fam.offsets[std::size_t(i) + 1]; ++k) {
+        s.bond_history()[std::size_t(k)] = Law::broken_history();
+        const index_t j = fam.neighbors[std::size_t(k)];
+        for (offset_t q = fam.offsets[std::size_t(j)]; q < fam.offsets[std::size_t(j) + 1]; ++q)
+          if (fam.neighbors[std::size_t(q)] == i) s.bond_history()[std::size_t(q)] = Law::broken_history();
+      }
+      s.state().v.set(std::size_t(i), Vec3d(-3.0, 0.5 * (u(rng) - 0.5), 0.5 * (u(rng) - 0.5)));
+    }
+    s.add_wall({.point = {0, 0, 0}, .normal = {0, 0, 1}, .friction = 0.3});
+    s.set_time_step(0.5 * s.stable_dt());
+    const index_t a = node_at(s, {10.5 * h, 7.5 * h, 7.7 * h}), b = node_at(s, {11.5 * h, 7.5 * h, 7.7 * h});
+    for (int k = 0; k < 150; ++k) {
+      if (k == 40) break_pair(s, a, b);  // two interior nodes become candidates
+      s.step();
+    }
+    return s;
+  };
+  DemSolver full = run(false, 1), rows = run(true, 1), rows2 = run(true, 2);
+  const RebuildCauses cf = full.contact_rebuild_causes(), cr = rows.contact_rebuild_causes();
+  MESSAGE("full rebuilds: " << full.contact_rebuilds() << " (moved " << cf.moved << ", new candidates "
+                            << cf.new_candidate << "); with row updates: " << rows.contact_rebuilds() << ", of which "
+                            << cr.row_updates << " row updates");
+  CHECK(cf.row_updates == 0);
+  CHECK(cr.row_updates > 10);
+  CHECK(cr.new_candidate >= 1);
+  // (The trigger counts differ: a row update leaves the other nodes' x0 as
+  // they were, a full rebuild moves them all.)
+  CHECK(full.num_contacts() > 100);
+  CHECK(full.num_contacts() == rows.num_contacts());
+  for (const DemSolver* r : {&rows, &rows2}) {
+    CHECK(same_bits(full.state().u, r->state().u));
+    CHECK(same_bits(full.state().v, r->state().v));
+    CHECK(same_bits(full.state().f, r->state().f));
+    CHECK(same_bits(full.angular_velocity(), r->angular_velocity()));
+    CHECK(full.wall_force(0) == r->wall_force(0));
   }
 }

@@ -14,9 +14,11 @@
 #include <pdem/types.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -65,6 +67,10 @@ struct ContactConfig {
   /// surface), nodes with a broken bond, and free nodes. false = every node
   /// (same results, slower; for measuring the saving).
   bool filter_candidates = true;
+  /// When a few nodes have moved skin h / 2 (or become candidates), re-list
+  /// only their rows instead of rebuilding every list. false = always a
+  /// full rebuild (same results, bitwise; for measuring the saving).
+  bool row_updates = true;
 
   /// Throws pdem::InvalidArgument naming the first bad field.
   void validate() const {
@@ -73,6 +79,17 @@ struct ContactConfig {
     detail::require(std::isfinite(dt_overlap) && dt_overlap > 0.0 && dt_overlap <= 1.0, "ContactConfig.dt_overlap",
                     dt_overlap, "must lie in (0, 1] (a fraction of R)");
   }
+};
+
+/// Why the contact lists were rebuilt, counted by cause.
+struct RebuildCauses {
+  long long requested = 0;      ///< first build, a new wall, Solver::rebuild_contacts()
+  long long wall = 0;           ///< a wall moved skin h / 2
+  long long new_candidate = 0;  ///< a node lost its first bond (it can now touch something)
+  long long moved = 0;          ///< a candidate node moved skin h / 2
+  /// Of all these, the rebuilds that re-listed only the rows of the nodes
+  /// that moved or became candidates (ContactConfig::row_updates).
+  long long row_updates = 0;
 };
 
 /// The limit that governs the solver's stable time step.
@@ -157,6 +174,9 @@ public:
     m_omega.resize(n);
     m_x0.resize(n);
     m_is_cand.assign(n, 0);
+    m_is_fast.assign(n, 0);
+    m_upd.assign(n, 0);
+    m_fast.clear();
     m_slot.assign(n, -1);
     stable_limits();
     m_built = false;
@@ -225,7 +245,11 @@ public:
   /// forces to `s.f`. `bond_intact(k)` says whether directed bond k is intact.
   template <class BondIntact>
   void compute(NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact, BondIntact&& bond_intact) {
-    if (needs_rebuild(s, fam, intact)) rebuild(s, fam, intact);
+    switch (needs_rebuild(s, fam, intact)) {
+      case Rebuild::none: break;
+      case Rebuild::rows: update_rows(s, fam); break;
+      case Rebuild::full: rebuild(s, fam, intact); break;
+    }
     const std::size_t np = m_pi.size();
     const T R = T(m_R), d2max = T(4) * R * R, dt = m_hist_dt;
     const Law law{};
@@ -357,7 +381,7 @@ public:
       set3(m_x0, i, pos(s, i));
     }
     build_pairs(s, fam);
-    for (WallData& w : m_walls) build_wall(s, w);
+    for (WallData& w : m_walls) build_wall(w, true);
     m_built = true;
   }
 
@@ -419,7 +443,9 @@ public:
   std::size_t num_contacts() const noexcept { return m_active; }
   std::size_t num_candidates() const noexcept { return m_cand.size(); }
   std::size_t num_listed_pairs() const noexcept { return m_pi.size(); }
-  long long rebuilds() const noexcept { return m_rebuilds; }
+  long long rebuilds() const noexcept { return m_rebuilds + m_causes.row_updates; }
+  /// Why the lists were rebuilt, counted by cause (rebuilds of compute()).
+  const RebuildCauses& rebuild_causes() const noexcept { return m_causes; }
   const Field3<T>& contact_force() const noexcept { return m_fc; }
   const Field3<T>& contact_torque() const noexcept { return m_tq; }
   const Field3<T>& angular_velocity() const noexcept { return m_omega; }
@@ -450,6 +476,16 @@ public:
     std::size_t r = m_cand.size();
     for (const WallData& w : m_walls) r += w.nodes.size();
     return r;
+  }
+  /// Key of `row` for sums in a fixed order: ascending along the rows, and
+  /// the same for a node's row whichever other rows are listed (an open
+  /// pair or a far wall entry more or less must not regroup a sum): pair
+  /// rows: the node; rows of wall w: (w + 1) n + the node.
+  std::size_t contact_row_key(std::size_t row, std::size_t n) const noexcept {
+    if (row < m_cand.size()) return std::size_t(m_cand[row]);
+    std::size_t a = row - m_cand.size(), w = 0;
+    while (a >= m_walls[w].nodes.size()) a -= m_walls[w++].nodes.size();
+    return (w + 1) * n + std::size_t(m_walls[w].nodes[a]);
   }
   /// Calls v(pair constants, R* [m], overlap [m], unit normal, relative
   /// velocity of the contact points [m/s], force on the node [N], spring
@@ -731,97 +767,170 @@ private:
     return len < offset_t(m_interior) || offset_t(intact[i]) < len;
   }
 
-  bool needs_rebuild(const NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact) const {
-    if (!m_built) return true;
+  // The lists are valid while every node is within skin h / 2 of its
+  // position at its last listing, x0, and every wall within skin h / 2 of
+  // its position at the last full build: a pair is listed when its nodes'
+  // x0 are closer than cut = h (1 + skin), so an unlisted pair is at least
+  // cut - skin h = h apart, and cannot touch. The nodes that break this
+  // (a node thrown off a fragment, a node that has just lost its first bond
+  // and become a candidate) are usually a handful among many thousands:
+  // their rows alone are re-listed at their new x0 (update_rows), against
+  // every other node's x0. The result is the same list of touching pairs,
+  // in the same order, as a full rebuild gives: forces, histories and the
+  // run are bitwise the same (contact_engine_test); only the open pairs
+  // listed differ. Full rebuilds happen when a wall has moved, at the first
+  // evaluation, or when the nodes re-listed since the last one exceed
+  // max(256, candidates / 32).
+  enum class Rebuild { none, rows, full };
+
+  Rebuild needs_rebuild(const NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact) {
+    if (!m_built) return ++m_causes.requested, Rebuild::full;
     const double half = 0.5 * m_cfg.skin * m_h;
     for (const WallData& w : m_walls)
-      if ((w.disp - w.disp_build).squaredNorm() > half * half) return true;
+      if ((w.disp - w.disp_build).squaredNorm() > half * half) return ++m_causes.wall, Rebuild::full;
     const std::size_t n = s.size();
     int grow = 0;
     if (m_cfg.filter_candidates) {
       // A node that has just lost a bond becomes a candidate.
 #pragma omp parallel for if (n > detail::omp_min_items) schedule(static) reduction(| : grow)
       for (std::size_t i = 0; i < n; ++i) grow |= (!m_is_cand[i] && candidate(fam, intact, i)) ? 1 : 0;
-      if (grow) return true;
     }
     const std::size_t nc = m_cand.size();
     const T h2 = T(half * half);
     int moved = 0;
 #pragma omp parallel for if (nc > detail::omp_min_items) schedule(static) reduction(| : moved)
-    for (std::size_t a = 0; a < nc; ++a) {
-      const std::size_t i = std::size_t(m_cand[a]);
-      const T dx = s.X.x[i] + s.u.x[i] - m_x0.x[i], dy = s.X.y[i] + s.u.y[i] - m_x0.y[i],
-              dz = s.X.z[i] + s.u.z[i] - m_x0.z[i];
-      moved |= !(dx * dx + dy * dy + dz * dz <= h2) ? 1 : 0;
-    }
-    return moved != 0;
+    for (std::size_t a = 0; a < nc; ++a) moved |= moved_off(s, std::size_t(m_cand[a]), h2) ? 1 : 0;
+    if (!grow && !moved) return Rebuild::none;
+    grow ? ++m_causes.new_candidate : ++m_causes.moved;
+    // Which nodes (a rare, serial pass).
+    m_added.clear();
+    m_moved.clear();
+    if (grow)
+      for (std::size_t i = 0; i < n; ++i)
+        if (!m_is_cand[i] && candidate(fam, intact, i)) m_added.push_back(index_t(i));
+    // With the nodes that have gone past skin h / 2, those past half of it
+    // are re-listed too: the fast nodes are the same from one update to the
+    // next, and this halves the updates.
+    if (moved)
+      for (std::size_t a = 0; a < nc; ++a)
+        if (moved_off(s, std::size_t(m_cand[a]), T(0.25) * h2)) m_moved.push_back(m_cand[a]);
+    const std::size_t limit = std::max<std::size_t>(256, (nc + m_added.size()) / 32);
+    if (!m_cfg.row_updates) return Rebuild::full;
+    return m_fast.size() + m_added.size() + m_moved.size() > limit ? Rebuild::full : Rebuild::rows;
   }
 
-  // Node-node Verlet list: every pair of candidates closer than h (1 + skin),
-  // each pair once (i < j), sorted by (i, j); the per-contact history of the
-  // previous list is carried over by merging on (i, j).
-  void build_pairs(const NodeState<T>& s, const Families& fam) {
-    const std::size_t nc = m_cand.size();
-    const double cut = m_h * (1.0 + m_cfg.skin), cut2 = cut * cut;
-    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    std::vector<double> xc[3];
-    for (auto& v : xc) v.resize(nc);
-    for (std::size_t a = 0; a < nc; ++a) {
-      const vec x = pos(s, std::size_t(m_cand[a]));
-      for (int k = 0; k < 3; ++k) {
-        xc[k][a] = double(x[k]);
-        lo[k] = std::min(lo[k], xc[k][a]);
-        hi[k] = std::max(hi[k], xc[k][a]);
-      }
-    }
-    // Cell grid of edge >= cut: a dense grid (counting sort) when it is not
-    // much larger than the candidates, else sorted cell keys (fragments flying
-    // apart make the box huge but the occupied cells few).
+  bool moved_off(const NodeState<T>& s, std::size_t i, T h2) const {
+    const T dx = s.X.x[i] + s.u.x[i] - m_x0.x[i], dy = s.X.y[i] + s.u.y[i] - m_x0.y[i],
+            dz = s.X.z[i] + s.u.z[i] - m_x0.z[i];
+    return !(dx * dx + dy * dy + dz * dz <= h2);
+  }
+
+  // A cell grid of edge >= cut over node positions p(i) [m]: a dense grid
+  // (counting sort) when it is not much larger than the nodes, else sorted
+  // cell keys (fragments flying apart make the box huge but the occupied
+  // cells few). Positions outside the box of the build are clamped to its
+  // edge cells, which keeps neighbours in neighbouring cells.
+  struct Grid {
+    double lo[3] = {0, 0, 0};
     long long dim[3] = {1, 1, 1};
-    double ncell = 1.0;
-    for (int k = 0; k < 3; ++k) {
-      if (nc > 0) dim[k] = std::max(1LL, (long long)std::floor((hi[k] - lo[k]) / cut) + 1);
-      ncell *= double(dim[k]);
-    }
-    const bool dense = ncell <= 8.0 * double(nc) + 4096.0;
-    std::vector<long long> key(nc);
-    for (std::size_t a = 0; a < nc; ++a) {
+    double cut = 1.0;
+    bool dense = true;
+    std::vector<offset_t> start;  // dense: cell starts
+    std::vector<long long> skey;  // sparse: sorted keys of `node`
+    std::vector<index_t> node;    // node ids ordered by cell, then as given
+
+    long long cell(const double x[3]) const {
       long long c[3];
-      for (int k = 0; k < 3; ++k) c[k] = std::min(dim[k] - 1, (long long)std::floor((xc[k][a] - lo[k]) / cut));
-      key[a] = c[0] + dim[0] * (c[1] + dim[1] * c[2]);
+      for (int k = 0; k < 3; ++k)
+        c[k] = std::clamp((long long)std::floor((x[k] - lo[k]) / cut), 0LL, dim[k] - 1);
+      return c[0] + dim[0] * (c[1] + dim[1] * c[2]);
     }
-    std::vector<index_t> members(nc);  // candidate slots ordered by cell, then slot
-    std::vector<offset_t> start;        // dense: cell starts
-    std::vector<long long> skey;        // sparse: sorted keys of `members`
-    if (dense) {
-      start.assign(std::size_t(ncell) + 1, 0);
-      for (std::size_t a = 0; a < nc; ++a) ++start[std::size_t(key[a]) + 1];
-      for (std::size_t q = 0; q + 1 < start.size(); ++q) start[q + 1] += start[q];
-      std::vector<offset_t> fill(start.begin(), start.end() - 1);
-      for (std::size_t a = 0; a < nc; ++a) members[std::size_t(fill[std::size_t(key[a])]++)] = index_t(a);
-    } else {
-      for (std::size_t a = 0; a < nc; ++a) members[a] = index_t(a);
-      std::sort(members.begin(), members.end(), [&](index_t p, index_t q) {
-        return key[std::size_t(p)] != key[std::size_t(q)] ? key[std::size_t(p)] < key[std::size_t(q)] : p < q;
-      });
-      skey.resize(nc);
-      for (std::size_t a = 0; a < nc; ++a) skey[a] = key[std::size_t(members[a])];
-    }
-    auto cell_range = [&](long long q) -> std::pair<std::size_t, std::size_t> {
+    std::pair<std::size_t, std::size_t> range(long long q) const {
       if (dense) return {std::size_t(start[std::size_t(q)]), std::size_t(start[std::size_t(q) + 1])};
       const auto r = std::equal_range(skey.begin(), skey.end(), q);
       return {std::size_t(r.first - skey.begin()), std::size_t(r.second - skey.begin())};
-    };
+    }
+    /// Builds over `nodes` (positions x(i) -> double[3]) with the box of
+    /// `box_nodes` (the sparse layout is forced with `sparse`).
+    template <class X>
+    void build(const std::vector<index_t>& nodes, X&& x, double edge, bool sparse, const Grid* box) {
+      cut = edge;
+      if (box) {
+        for (int k = 0; k < 3; ++k) lo[k] = box->lo[k], dim[k] = box->dim[k];
+      } else {
+        double hi[3] = {-1e300, -1e300, -1e300};
+        for (int k = 0; k < 3; ++k) lo[k] = 1e300;
+        for (index_t i : nodes) {
+          const auto p = x(i);
+          for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+        }
+        for (int k = 0; k < 3; ++k)
+          dim[k] = nodes.empty() ? 1 : std::max(1LL, (long long)std::floor((hi[k] - lo[k]) / cut) + 1);
+      }
+      const double ncell = double(dim[0]) * double(dim[1]) * double(dim[2]);
+      dense = !sparse && ncell <= 8.0 * double(nodes.size()) + 4096.0;
+      const std::size_t m = nodes.size();
+      std::vector<long long> key(m);
+      for (std::size_t a = 0; a < m; ++a) {
+        const auto p = x(nodes[a]);
+        key[a] = cell(p.data());
+      }
+      node.resize(m);
+      start.clear();
+      skey.clear();
+      if (dense) {
+        start.assign(std::size_t(ncell) + 1, 0);
+        for (std::size_t a = 0; a < m; ++a) ++start[std::size_t(key[a]) + 1];
+        for (std::size_t q = 0; q + 1 < start.size(); ++q) start[q + 1] += start[q];
+        std::vector<offset_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t a = 0; a < m; ++a) node[std::size_t(fill[std::size_t(key[a])]++)] = nodes[a];
+      } else {
+        std::vector<std::size_t> ord(m);
+        for (std::size_t a = 0; a < m; ++a) ord[a] = a;
+        std::sort(ord.begin(), ord.end(), [&](std::size_t p, std::size_t q) {
+          return key[p] != key[q] ? key[p] < key[q] : p < q;
+        });
+        skey.resize(m);
+        for (std::size_t a = 0; a < m; ++a) node[a] = nodes[ord[a]], skey[a] = key[ord[a]];
+      }
+    }
+    /// Calls f(j) for every listed node j in the cells around position x.
+    template <class F>
+    void visit(const double x[3], F&& f) const {
+      long long c[3];
+      for (int k = 0; k < 3; ++k)
+        c[k] = std::clamp((long long)std::floor((x[k] - lo[k]) / cut), 0LL, dim[k] - 1);
+      for (long long z = std::max(0LL, c[2] - 1); z <= std::min(dim[2] - 1, c[2] + 1); ++z)
+        for (long long y = std::max(0LL, c[1] - 1); y <= std::min(dim[1] - 1, c[1] + 1); ++y)
+          for (long long xx = std::max(0LL, c[0] - 1); xx <= std::min(dim[0] - 1, c[0] + 1); ++xx) {
+            const auto [e0, e1] = range(xx + dim[0] * (y + dim[1] * z));
+            for (std::size_t e = e0; e < e1; ++e) f(node[e]);
+          }
+    }
+  };
+
+  std::array<double, 3> x0d(index_t i) const {
+    const std::size_t k = std::size_t(i);
+    return {double(m_x0.x[k]), double(m_x0.y[k]), double(m_x0.z[k])};
+  }
+
+  // Node-node Verlet list: every pair of candidates closer than h (1 + skin)
+  // at their x0 (here: their current positions), each pair once (i < j),
+  // sorted by (i, j); the per-contact history of the previous list is
+  // carried over by merging on (i, j).
+  void build_pairs(const NodeState<T>& s, const Families& fam) {
+    const std::size_t nc = m_cand.size();
+    const double cut = m_h * (1.0 + m_cfg.skin), cut2 = cut * cut;
+    auto x0 = [&](index_t i) { return x0d(i); };
+    m_grid.build(m_cand, x0, cut, false, nullptr);
+    for (index_t i : m_fast) m_is_fast[std::size_t(i)] = 0;
+    m_fast.clear();
 
     int nt = 1;
 #ifdef _OPENMP
     if (nc > omp_min_items) nt = omp_get_max_threads();
 #endif
-    struct Block {
-      std::vector<index_t> i, j;
-      std::vector<offset_t> kij, kji;
-    };
-    std::vector<Block> blk(static_cast<std::size_t>(nt));
+    std::vector<PairBlock> blk(static_cast<std::size_t>(nt));
 #pragma omp parallel num_threads(nt)
     {
       int t = 0;
@@ -829,69 +938,144 @@ private:
       t = omp_get_thread_num();
 #endif
       const std::size_t b0 = nc * std::size_t(t) / std::size_t(nt), b1 = nc * std::size_t(t + 1) / std::size_t(nt);
-      Block& out = blk[std::size_t(t)];
+      PairBlock& out = blk[std::size_t(t)];
       std::vector<index_t> row;
       for (std::size_t a = b0; a < b1; ++a) {
         const index_t i = m_cand[a];
-        long long c[3];
-        for (int k = 0; k < 3; ++k) c[k] = std::min(dim[k] - 1, (long long)std::floor((xc[k][a] - lo[k]) / cut));
+        const auto xi = x0d(i);
         row.clear();
-        for (long long z = std::max(0LL, c[2] - 1); z <= std::min(dim[2] - 1, c[2] + 1); ++z)
-          for (long long y = std::max(0LL, c[1] - 1); y <= std::min(dim[1] - 1, c[1] + 1); ++y)
-            for (long long x = std::max(0LL, c[0] - 1); x <= std::min(dim[0] - 1, c[0] + 1); ++x) {
-              const auto [e0, e1] = cell_range(x + dim[0] * (y + dim[1] * z));
-              for (std::size_t e = e0; e < e1; ++e) {
-                const std::size_t b = std::size_t(members[e]);
-                const index_t j = m_cand[b];
-                if (j <= i) continue;
-                const double dx = xc[0][b] - xc[0][a], dy = xc[1][b] - xc[1][a], dz = xc[2][b] - xc[2][a];
-                if (dx * dx + dy * dy + dz * dz < cut2) row.push_back(j);
-              }
-            }
+        m_grid.visit(xi.data(), [&](index_t j) {
+          if (j <= i) return;
+          const auto xj = x0d(j);
+          const double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
+          if (dx * dx + dy * dy + dz * dz < cut2) row.push_back(j);
+        });
         std::sort(row.begin(), row.end());
-        for (index_t j : row) {
-          out.i.push_back(i);
-          out.j.push_back(j);
-          // Bonds of i are a sorted CSR row: binary search for j (and i in j's).
-          offset_t kij = -1, kji = -1;
-          if (s.body[std::size_t(i)] == s.body[std::size_t(j)]) {
-            kij = find_bond(fam, std::size_t(i), j);
-            kji = find_bond(fam, std::size_t(j), i);
-          }
-          out.kij.push_back(kij);
-          out.kji.push_back(kji);
-        }
+        for (index_t j : row) out.add(s, fam, i, j);
       }
     }
     std::size_t np = 0;
-    for (const Block& b : blk) np += b.i.size();
-    std::vector<index_t> pi, pj;
+    for (const PairBlock& b : blk) np += b.i.size();
+    PairBlock all;
+    all.reserve(np);
+    for (const PairBlock& b : blk) all.append(b);
+    install_pairs(std::move(all));
+  }
+
+  // Re-lists the rows of the nodes in m_moved (moved skin h / 2 off their x0)
+  // and m_added (new candidates) at their current positions; every other
+  // pair stays as listed. See needs_rebuild().
+  void update_rows(const NodeState<T>& s, const Families& fam) {
+    ++m_causes.row_updates;
+    const double cut = m_h * (1.0 + m_cfg.skin), cut2 = cut * cut;
+    if (!m_added.empty()) {
+      std::vector<index_t> cand;
+      cand.reserve(m_cand.size() + m_added.size());
+      std::merge(m_cand.begin(), m_cand.end(), m_added.begin(), m_added.end(), std::back_inserter(cand));
+      m_cand = std::move(cand);
+      for (index_t i : m_added) m_is_cand[std::size_t(i)] = 1;
+      for (std::size_t a = 0; a < m_cand.size(); ++a) m_slot[std::size_t(m_cand[a])] = index_t(a);
+    }
+    std::vector<index_t> upd;
+    upd.reserve(m_moved.size() + m_added.size());
+    std::merge(m_moved.begin(), m_moved.end(), m_added.begin(), m_added.end(), std::back_inserter(upd));
+    for (index_t i : upd) {
+      const std::size_t k = std::size_t(i);
+      set3(m_x0, k, pos(s, k));
+      m_upd[k] = 1;
+      if (!m_is_fast[k]) m_is_fast[k] = 1, m_fast.push_back(i);
+    }
+    // Nodes whose x0 is not where the main grid has them: their own grid.
+    std::sort(m_fast.begin(), m_fast.end());
+    auto x0 = [&](index_t i) { return x0d(i); };
+    m_fast_grid.build(m_fast, x0, cut, true, &m_grid);
+    // The updated rows: pairs (i, j) with i or j updated, each once.
+    std::vector<std::pair<index_t, index_t>> found;
+    for (index_t i : upd) {
+      const auto xi = x0d(i);
+      auto take = [&](index_t j) {
+        if (j == i || (m_upd[std::size_t(j)] && j < i)) return;  // an updated pair: from its first node
+        const auto xj = x0d(j);
+        const double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
+        if (dx * dx + dy * dy + dz * dz < cut2) found.emplace_back(std::min(i, j), std::max(i, j));
+      };
+      m_grid.visit(xi.data(), [&](index_t j) {
+        if (!m_is_fast[std::size_t(j)]) take(j);  // a fast node's entry here is stale
+      });
+      m_fast_grid.visit(xi.data(), take);
+    }
+    std::sort(found.begin(), found.end());
+    // Merge the kept pairs (neither node updated; sorted) with the found ones.
+    PairBlock all;
+    const std::size_t np = m_pi.size();
+    all.reserve(np + found.size());
+    std::size_t q = 0;
+    for (std::size_t p = 0; p <= np; ++p) {
+      const bool end = p == np;
+      if (!end && (m_upd[std::size_t(m_pi[p])] || m_upd[std::size_t(m_pj[p])])) continue;
+      while (q < found.size() && (end || found[q] < std::pair(m_pi[p], m_pj[p]))) {
+        all.add(s, fam, found[q].first, found[q].second);
+        ++q;
+      }
+      if (end) break;
+      all.i.push_back(m_pi[p]);
+      all.j.push_back(m_pj[p]);
+      all.kij.push_back(m_kij[p]);
+      all.kji.push_back(m_kji[p]);
+    }
+    for (index_t i : upd) m_upd[std::size_t(i)] = 0;
+    install_pairs(std::move(all));
+    for (WallData& w : m_walls) build_wall(w, false);
+  }
+
+  struct PairBlock {
+    std::vector<index_t> i, j;
     std::vector<offset_t> kij, kji;
-    pi.reserve(np);
-    pj.reserve(np);
-    kij.reserve(np);
-    kji.reserve(np);
-    for (const Block& b : blk) {
-      pi.insert(pi.end(), b.i.begin(), b.i.end());
-      pj.insert(pj.end(), b.j.begin(), b.j.end());
+    void reserve(std::size_t n) {
+      i.reserve(n);
+      j.reserve(n);
+      kij.reserve(n);
+      kji.reserve(n);
+    }
+    void append(const PairBlock& b) {
+      i.insert(i.end(), b.i.begin(), b.i.end());
+      j.insert(j.end(), b.j.begin(), b.j.end());
       kij.insert(kij.end(), b.kij.begin(), b.kij.end());
       kji.insert(kji.end(), b.kji.begin(), b.kji.end());
     }
-    // Carry the tangential history of pairs present in both lists.
+    // Pair (a, b), a < b; bonds of a node are a sorted CSR row: binary
+    // search for b in a's row (and a in b's).
+    void add(const NodeState<T>& s, const Families& fam, index_t a, index_t b) {
+      i.push_back(a);
+      j.push_back(b);
+      offset_t kab = -1, kba = -1;
+      if (s.body[std::size_t(a)] == s.body[std::size_t(b)]) {
+        kab = find_bond(fam, std::size_t(a), b);
+        kba = find_bond(fam, std::size_t(b), a);
+      }
+      kij.push_back(kab);
+      kji.push_back(kba);
+    }
+  };
+
+  // Makes `nw` (sorted by (i, j)) the pair list, carrying the tangential
+  // history of pairs present in both lists, and builds the rows.
+  void install_pairs(PairBlock&& nw) {
+    const std::size_t np = nw.i.size(), nc = m_cand.size();
     Field3<T> ft;
     ft.resize(np);
     std::vector<std::uint8_t> touch(np, 0);
     for (std::size_t p = 0, q = 0; p < np && q < m_pi.size(); ++p) {
-      while (q < m_pi.size() && (m_pi[q] < pi[p] || (m_pi[q] == pi[p] && m_pj[q] < pj[p]))) ++q;
-      if (q < m_pi.size() && m_pi[q] == pi[p] && m_pj[q] == pj[p]) {
+      while (q < m_pi.size() && (m_pi[q] < nw.i[p] || (m_pi[q] == nw.i[p] && m_pj[q] < nw.j[p]))) ++q;
+      if (q < m_pi.size() && m_pi[q] == nw.i[p] && m_pj[q] == nw.j[p]) {
         set3(ft, p, get3(m_pft, q));
         touch[p] = m_ptouch[q];
       }
     }
-    m_pi = std::move(pi);
-    m_pj = std::move(pj);
-    m_kij = std::move(kij);
-    m_kji = std::move(kji);
+    m_pi = std::move(nw.i);
+    m_pj = std::move(nw.j);
+    m_kij = std::move(nw.kij);
+    m_kji = std::move(nw.kji);
     m_pft = std::move(ft);
     m_ptouch = std::move(touch);
     m_pbond.resize(np);
@@ -922,14 +1106,19 @@ private:
     return (it != row.end() && *it == j) ? fam.offsets[i] + offset_t(it - row.begin()) : offset_t(-1);
   }
 
-  // Wall list: candidates closer to the plane than R + skin h, ascending,
-  // with the history of nodes already listed carried over.
-  void build_wall(const NodeState<T>& s, WallData& w) {
-    const Vec3d p = w.wall.point + w.disp, nrm = w.wall.normal;
+  // Wall list: candidates whose x0 is closer to the plane (at its position
+  // of the last full build) than R + skin h, ascending, with the history of
+  // nodes already listed carried over. `full`: the wall's build position is
+  // its current one.
+  void build_wall(WallData& w, bool full) {
+    if (full) w.disp_build = w.disp;
+    const Vec3d p = w.wall.point + w.disp_build, nrm = w.wall.normal;
     const double reach = m_R + m_cfg.skin * m_h;
     std::vector<index_t> nodes;
-    for (index_t i : m_cand)
-      if ((pos(s, std::size_t(i)).template cast<double>() - p).dot(nrm) < reach) nodes.push_back(i);
+    for (index_t i : m_cand) {
+      const auto x = x0d(i);
+      if ((Vec3d(x[0], x[1], x[2]) - p).dot(nrm) < reach) nodes.push_back(i);
+    }
     Field3<T> ft;
     ft.resize(nodes.size());
     for (std::size_t a = 0, q = 0; a < nodes.size() && q < w.nodes.size(); ++a) {
@@ -940,7 +1129,6 @@ private:
     w.ft = std::move(ft);
     w.F.resize(w.nodes.size());
     w.tq.resize(w.nodes.size());
-    w.disp_build = w.disp;
   }
 
   // ------------------------------------------------------------ evaluation
@@ -1040,6 +1228,12 @@ private:
   Field3<T> m_x0;
   bool m_built = false;
   long long m_rebuilds = 0;
+  RebuildCauses m_causes;
+  Grid m_grid;                        // candidates at their x0 of the last full build
+  Grid m_fast_grid;                   // m_fast at their x0
+  std::vector<index_t> m_fast;        // nodes re-listed since the last full build (x0 not in m_grid)
+  std::vector<std::uint8_t> m_is_fast, m_upd;
+  std::vector<index_t> m_moved, m_added;  // of the pending update_rows
   // node-node pairs
   std::vector<index_t> m_pi, m_pj;
   std::vector<offset_t> m_kij, m_kji;

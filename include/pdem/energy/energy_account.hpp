@@ -97,6 +97,30 @@ std::array<double, K> fixed_order_sums(std::size_t n, F&& f) {
   return s;
 }
 
+/// The same over rows i in [0, n) with ascending keys key(i): the blocks
+/// are the rows whose keys share key / 2048, so rows that add nothing (open
+/// pairs, far wall entries) can come and go without regrouping the sum.
+template <int K, class Key, class F>
+std::array<double, K> fixed_order_sums_keyed(std::size_t n, Key&& key, F&& f) {
+  constexpr std::size_t B = 2048;
+  std::vector<std::size_t> start;
+  for (std::size_t i = 0; i < n; ++i)
+    if (i == 0 || key(i) / B != key(i - 1) / B) start.push_back(i);
+  start.push_back(n);
+  const std::size_t nb = start.size() - 1;
+  std::vector<std::array<double, K>> part(nb, std::array<double, K>{});
+#pragma omp parallel for if (n > omp_min_items) schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::array<double, K> acc{};
+    for (std::size_t i = start[b]; i < start[b + 1]; ++i) f(i, acc);
+    part[b] = acc;
+  }
+  std::array<double, K> s{};
+  for (const auto& p : part)
+    for (int c = 0; c < K; ++c) s[std::size_t(c)] += p[std::size_t(c)];
+  return s;
+}
+
 /// Energy dissipated by a bond of damage d, per unit reference length and
 /// per V_i V_j [J/m^7]: the area under the envelope up to the largest
 /// stretch s* (s* = s1 sc / (sc - d (sc - s1))) minus the secant energy
@@ -379,7 +403,8 @@ private:
       if (in[i] != 0) return vec::Zero();
       return (T(2.5) * st.inv_mass[i] / (R * R)) * vec(tq.x[i], tq.y[i], tq.z[i]);
     };
-    return fixed_order_sums<6>(s.num_contact_rows(), [&](std::size_t r, std::array<double, 6>& acc) {
+    auto key = [&](std::size_t r) { return s.contact_row_key(r); };
+    return fixed_order_sums_keyed<6>(s.num_contact_rows(), key, [&](std::size_t r, std::array<double, 6>& acc) {
       s.visit_contact_row(r, [&](const auto& pc, T Rs, T dn, const vec& n, const vec& vrel, const vec& F, const vec& ft,
                                  index_t i, index_t j) {
         vec v = vrel;
