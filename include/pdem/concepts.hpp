@@ -20,7 +20,9 @@ struct Material;
 /// - `law.force(s, h)` and `law.energy(s, h)`: the force density and the
 ///   recoverable bond energy per unit reference length and per V_i V_j
 ///   [J/m^7] with the history as it is (no update);
-/// - `L::intact_history()`, `L::broken_history()`, `L::is_broken(h)`;
+/// - `L::intact_history()`, `L::broken_history()`, `L::is_broken(h)`: a
+///   broken bond stays broken and carries no force (`update` returns +0),
+///   so the bond loops skip the rows of nodes whose bonds are all broken;
 /// - `law.max_stiffness()`: largest tangent micromodulus [N/m^6], for the
 ///   stable time step; `law.horizon()`: the delta [m] it was calibrated for.
 template <class L>

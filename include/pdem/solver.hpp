@@ -593,6 +593,7 @@ public:
   /// the run resumes bitwise.
   template <class I>
   void load_extra(I& in) {
+    std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));
     if constexpr (Contact::enabled) {
       for (std::size_t i = 0; i < m_state.size(); ++i) {
         index_t ni = 0;
@@ -617,7 +618,10 @@ public:
   }
   const Families& families() const noexcept { return m_fam; }
   const std::vector<history_type>& bond_history() const noexcept { return m_hist; }
-  std::vector<history_type>& bond_history() noexcept { return m_hist; }
+  std::vector<history_type>& bond_history() noexcept {
+    std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));  // a caller may revive bonds
+    return m_hist;
+  }
   /// Intact bonds of each node after the last force evaluation.
   const std::vector<index_t>& intact_bonds() const noexcept { return m_intact; }
   const std::vector<Body>& bodies() const noexcept { return m_bodies; }
@@ -690,6 +694,7 @@ private:
     detail::require(m_cfg.gravity.allFinite(), "SolverConfig.gravity", m_cfg.gravity.norm(), "must be finite");
     for (int c = 0; c < 3; ++c) m_state.gravity[c] = T(m_cfg.gravity[c]);
     m_intact.assign(n, 0);
+    m_dead_row.assign(n, 0);
   }
 
   void build_bonds(const Scene& scene) {
@@ -941,6 +946,7 @@ private:
       best_s = std::min(best_s, detail::seconds([&] { bond_forces_lattice<PV, SC, false>(i0, i0 + rows, false); }));
     }
     std::copy(saved.begin(), saved.end(), h0);
+    std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));
     m_bond_loads = best_s < 0.95 * best_g ? BondLoads::scalar : BondLoads::gather;
   }
 
@@ -965,12 +971,18 @@ private:
     T* __restrict fy = m_state.f.y.data();
     T* __restrict fz = m_state.f.z.data();
     index_t* __restrict intact = m_intact.data();
+    std::uint8_t* __restrict dead = m_dead_row.data();
     const Law* laws = m_laws.data();
 #pragma omp parallel for if (parallel && n > detail::omp_min_bond_nodes) schedule(static)
     for (std::size_t i = i0; i < i1; ++i) {
+      const offset_t k0 = off[i], k1 = off[i + 1];
+      if (dead[i]) {  // every bond broken for good: no force (bitwise what the loop gives)
+        fx[i] = fy[i] = fz[i] = T(0);
+        intact[i] = 0;
+        continue;
+      }
       const Law law = laws[body[i]];
       const T uxi = ux[i], uyi = uy[i], uzi = uz[i];
-      const offset_t k0 = off[i], k1 = off[i + 1];
       const T fvi = SC ? fvol[i] : T(0);
       // Adds bond k's force density times its weight to (ax, ay, az) and
       // counts it in ni when intact, from u_j, V_j, V_H,j, 1/|xi| and |xi|.
@@ -1041,6 +1053,7 @@ private:
       fy[i] = ay * vol[i];
       fz[i] = az * vol[i];
       intact[i] = ni;
+      dead[i] = ni == 0 && k1 > k0;
     }
   }
 
@@ -1084,9 +1097,15 @@ private:
     T* __restrict fy = m_state.f.y.data();
     T* __restrict fz = m_state.f.z.data();
     index_t* __restrict intact = m_intact.data();
+    std::uint8_t* __restrict dead = m_dead_row.data();
     const Law* laws = m_laws.data();
 #pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(dynamic, 512)
     for (std::size_t i = 0; i < n; ++i) {
+      if (dead[i]) {
+        fx[i] = fy[i] = fz[i] = T(0);
+        intact[i] = 0;
+        continue;
+      }
       const Law law = laws[body[i]];
       const T Xi = X[i], Yi = Y[i], Zi = Z[i], uxi = ux[i], uyi = uy[i], uzi = uz[i];
       T ax = T(0), ay = T(0), az = T(0);
@@ -1111,6 +1130,7 @@ private:
       fy[i] = ay * vol[i];
       fz[i] = az * vol[i];
       intact[i] = ni;
+      dead[i] = ni == 0 && off[i + 1] > off[i];
     }
   }
 
@@ -1156,6 +1176,10 @@ private:
   Families m_fam;
   std::vector<history_type> m_hist;
   std::vector<index_t> m_intact;
+  // Rows whose bonds are all broken (set by the bond loops, which then skip
+  // them: a broken bond stays broken, BondLaw); cleared whenever the
+  // history may have been changed from outside (bond_history(), a load).
+  std::vector<std::uint8_t> m_dead_row;
   // Lattice stencil (build_stencil): packed offset of each bond, and
   // |xi| [m] and 1/|xi| [1/m] by |n|^2.
   using stencil_t = std::uint16_t;

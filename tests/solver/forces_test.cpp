@@ -169,3 +169,45 @@ TEST_CASE("a free body conserves linear and angular momentum while it deforms an
   // up to round-off.
   CHECK((L1 - L0).norm() / L0.norm() < 1e-10);
 }
+
+TEST_CASE("nodes whose bonds are all broken get no bond force; reviving their bonds through bond_history() brings it back") {
+  // The bond loops skip the rows of nodes with every bond broken (a broken
+  // bond stays broken). A caller that edits the history (here: revives the
+  // bonds) must see the forces of the edited history, as the energy says.
+  const SingleThread one;
+  const pdem::Scene sc = block();
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  const pdem::Horizon hz(h);
+  pdem::Solver<pdem::Pmb<double>> s(sc, pdem::Pmb<double>(pdem::micromodulus(E, hz, pdem::Calibration::lattice), 1.0, hz.delta()), cfg);
+  deform(s, 1e-5);
+  s.compute_forces();
+  const auto f_intact = s.state().f;
+  // Free node 0: break both directions of each of its bonds.
+  const pdem::Families& fam = s.families();
+  const std::size_t i = 0;
+  // Both directions of each bond of i (some are cut by the pre-crack).
+  std::vector<std::size_t> ks;
+  for (pdem::offset_t k = fam.offsets[i]; k < fam.offsets[i + 1]; ++k) {
+    ks.push_back(std::size_t(k));
+    const std::size_t j = std::size_t(fam.neighbors[std::size_t(k)]);
+    for (pdem::offset_t q = fam.offsets[j]; q < fam.offsets[j + 1]; ++q)
+      if (fam.neighbors[std::size_t(q)] == pdem::index_t(i)) ks.push_back(std::size_t(q));
+  }
+  std::vector<std::uint32_t> saved;
+  for (std::size_t k : ks) saved.push_back(s.bond_history()[k]);
+  const pdem::index_t intact_before = s.intact_bonds()[i];
+  REQUIRE(intact_before > 0);
+  for (std::size_t k : ks) s.bond_history()[k] = 1;
+  for (int rep = 0; rep < 2; ++rep) {  // the second evaluation skips the row
+    s.compute_forces();
+    CHECK(s.state().f.get(i).norm() == 0.0);
+    CHECK(s.intact_bonds()[i] == 0);
+  }
+  CHECK(gradient_mismatch(s, 1e-10) < 1e-6);  // the other nodes still follow the energy
+  for (std::size_t a = 0; a < ks.size(); ++a) s.bond_history()[ks[a]] = saved[a];
+  s.compute_forces();
+  CHECK(s.intact_bonds()[i] == intact_before);
+  for (std::size_t n = 0; n < s.num_nodes(); ++n)
+    for (int c = 0; c < 3; ++c) CHECK(s.state().f[c][n] == f_intact[c][n]);
+}
