@@ -7,6 +7,7 @@
 #include <pdem/concepts.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
+#include <pdem/integrate/velocity_verlet.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -34,13 +35,7 @@ struct LocalDampingVerlet {
   template <class T>
   void before_force(NodeState<T>& s, T dt) const {
     kick(s, T(0.5) * dt);
-    const std::size_t n = s.size();
-    for (int c = 0; c < 3; ++c) {
-      T* __restrict u = s.u[c].data();
-      const T* __restrict v = s.v[c].data();
-#pragma omp parallel for simd schedule(static)
-      for (std::size_t i = 0; i < n; ++i) u[i] += dt * v[i];
-    }
+    VelocityVerlet::drift(s, dt);
   }
 
   template <class T>
@@ -51,24 +46,11 @@ struct LocalDampingVerlet {
 private:
   template <class T>
   void kick(NodeState<T>& s, T h) const {
-    const std::size_t n = s.size();
     const T a_d = T(alpha);
-    for (int c = 0; c < 3; ++c) {
-      T* __restrict v = s.v[c].data();
-      const T* __restrict f = s.f[c].data();
-      const T* __restrict im = s.inv_mass.data();
-      const T* __restrict vf = s.v_fix[c].data();
-      const std::uint8_t* __restrict fix = s.fix.data();
-      const T g = s.gravity[c];
-      const std::uint8_t bit = std::uint8_t(1u << c);
-#pragma omp parallel for simd schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        const T a = f[i] * im[i] + g;
-        const T sgn = v[i] > T(0) ? T(1) : (v[i] < T(0) ? T(-1) : T(0));
-        const T nv = v[i] + h * (a - a_d * std::abs(a) * sgn);
-        v[i] = (fix[i] & bit) ? vf[i] : nv;
-      }
-    }
+    VelocityVerlet::kick_with(s, h, [a_d](T a, T v) {
+      const T sgn = v > T(0) ? T(1) : (v < T(0) ? T(-1) : T(0));
+      return a - a_d * std::abs(a) * sgn;
+    });
   }
 };
 

@@ -5,6 +5,9 @@
 #include <pdem/detail/parallel.hpp>
 #include <pdem/integrate/node_state.hpp>
 
+#include <cstddef>
+#include <cstdint>
+
 namespace pdem {
 
 /// Velocity Verlet, second order and symplectic (Swope et al. 1982):
@@ -16,6 +19,45 @@ struct VelocityVerlet {
   template <class T>
   void before_force(NodeState<T>& s, T dt) const {
     kick(s, T(0.5) * dt);
+    drift(s, dt);
+  }
+
+  template <class T>
+  void after_force(NodeState<T>& s, T dt) const {
+    kick(s, T(0.5) * dt);
+  }
+
+  /// v += h (f/m + g); prescribed dofs are set to their velocity.
+  template <class T>
+  static void kick(NodeState<T>& s, T h) {
+    kick_with(s, h, [](T a, T) { return a; });
+  }
+
+  /// v += h accel(a, v) per dof, with a = f/m + g and v the velocity before
+  /// the kick (a damped kick: LocalDampingVerlet); prescribed dofs are set
+  /// to their velocity.
+  template <class T, class Accel>
+  static void kick_with(NodeState<T>& s, T h, Accel&& accel) {
+    const std::size_t n = s.size();
+    for (int c = 0; c < 3; ++c) {
+      T* __restrict v = s.v[c].data();
+      const T* __restrict f = s.f[c].data();
+      const T* __restrict im = s.inv_mass.data();
+      const T* __restrict vf = s.v_fix[c].data();
+      const std::uint8_t* __restrict fix = s.fix.data();
+      const T g = s.gravity[c];
+      const std::uint8_t bit = std::uint8_t(1u << c);
+#pragma omp parallel for simd if (n > detail::omp_min_items) schedule(static)
+      for (std::size_t i = 0; i < n; ++i) {
+        const T nv = v[i] + h * accel(f[i] * im[i] + g, v[i]);
+        v[i] = (fix[i] & bit) ? vf[i] : nv;
+      }
+    }
+  }
+
+  /// u += dt v.
+  template <class T>
+  static void drift(NodeState<T>& s, T dt) {
     const std::size_t n = s.size();
     T* __restrict ux = s.u.x.data();
     T* __restrict uy = s.u.y.data();
@@ -28,31 +70,6 @@ struct VelocityVerlet {
       ux[i] += dt * vx[i];
       uy[i] += dt * vy[i];
       uz[i] += dt * vz[i];
-    }
-  }
-
-  template <class T>
-  void after_force(NodeState<T>& s, T dt) const {
-    kick(s, T(0.5) * dt);
-  }
-
-  /// v += h (f/m + g); prescribed dofs are set to their velocity.
-  template <class T>
-  static void kick(NodeState<T>& s, T h) {
-    const std::size_t n = s.size();
-    for (int c = 0; c < 3; ++c) {
-      T* __restrict v = s.v[c].data();
-      const T* __restrict f = s.f[c].data();
-      const T* __restrict im = s.inv_mass.data();
-      const T* __restrict vf = s.v_fix[c].data();
-      const std::uint8_t* __restrict fix = s.fix.data();
-      const T g = s.gravity[c];
-      const std::uint8_t bit = std::uint8_t(1u << c);
-#pragma omp parallel for simd if (n > detail::omp_min_items) schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        const T nv = v[i] + h * (f[i] * im[i] + g);
-        v[i] = (fix[i] & bit) ? vf[i] : nv;
-      }
     }
   }
 };
