@@ -63,6 +63,7 @@ struct StackOptions {
   RunOptions run;
   double travel = 0.050;            ///< top wall travel [m] (paper: 150 -> 100 mm)
   double crack_threshold = 0.001;   ///< broken-bond fraction that defines "cracked" [-]
+  double damping = 0.0;             ///< Cundall local damping coefficient of the Verlet kicks [-] (the paper: none)
   RestartOptions restart;           ///< checkpoints, --resume (support/restart.hpp)
 };
 
@@ -72,13 +73,15 @@ constexpr double snapshot_displacements[] = {0.010, 0.020, 0.030, 0.040, 0.050};
 /// Every option's effective value: stored in checkpoints, restored by --resume.
 OptionValues stack_option_values(const StackOptions& o) {
   OptionValues v = common_option_values(o.run);
-  v.insert(v.end(), {{"travel", format_number(o.travel)}, {"crack-threshold", format_number(o.crack_threshold)}});
+  v.insert(v.end(), {{"travel", format_number(o.travel)},
+                     {"crack-threshold", format_number(o.crack_threshold)},
+                     {"damping", format_number(o.damping)}});
   return v;
 }
 
-template <class T>
-int run_stack(const StackOptions& o, int argc, const char* const* argv) {
-  using S = Solver<BilinearSoftening<T>, HertzMindlin<T>>;
+template <class T, class Integ>
+int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* argv) {
+  using S = Solver<BilinearSoftening<T>, HertzMindlin<T>, CellListSearch, Integ>;
   const auto t_start = std::chrono::steady_clock::now();
   const int threads = set_threads(o.run.threads);
   const auto out = prepare_output_dir(o.run.out);
@@ -96,7 +99,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
   cfg.dt_safety = o.run.dt_safety;
   cfg.contact.skin = o.run.skin;
   cfg.contact.row_updates = o.run.contact_updates == "rows";
-  S s(st.scene, law, cfg);
+  S s(st.scene, law, cfg, {}, integ);
   const int bottom = s.add_wall(Wall{.point = Vec3d(0.0, 0.0, st.lower_wall_z()),
                                      .normal = Vec3d(0.0, 0.0, 1.0),
                                      .velocity = Vec3d::Zero(),
@@ -305,6 +308,7 @@ int run_stack(const StackOptions& o, int argc, const char* const* argv) {
     j["geometry"] = geo;
     Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
     p["travel_m"] = o.travel;
+    p["damping"] = o.damping;
     p["micromodulus_N_per_m6"] = double(law.c);
     p["s1"] = double(law.s1);
     p["sc"] = double(law.sc);
@@ -497,11 +501,18 @@ int main(int argc, char** argv) {
              [](double v) { return v > 0.0 && v <= 0.1; }, "must lie in (0, 0.1]");
   cli.number("crack-threshold", o.crack_threshold, "broken-bond fraction of a disc that counts as a crack [-]",
              [](double v) { return v > 0.0 && v < 1.0; }, "must lie in (0, 1)");
+  cli.number("damping", o.damping,
+             "Cundall local damping coefficient of the Verlet kicks, in [0, 1) [-] (the paper: none; a sensitivity knob)",
+             [](double v) { return v >= 0.0 && v < 1.0; }, "must lie in [0, 1)");
   add_restart_options(cli, o.restart);
   return driver_main(
       cli, argc, argv, [&] { check_common(o.run); },
       [&] {
         resume_options(cli, "crushable_stack", o.restart, o.run.out, [&] { return stack_option_values(o); });
-        return o.run.precision == "float" ? run_stack<float>(o, argc, argv) : run_stack<double>(o, argc, argv);
+        auto run = [&]<class T>() {
+          if (o.damping > 0.0) return run_stack<T>(o, LocalDampingVerlet(o.damping), argc, argv);
+          return run_stack<T>(o, VelocityVerlet{}, argc, argv);
+        };
+        return o.run.precision == "float" ? run.template operator()<float>() : run.template operator()<double>();
       });
 }
