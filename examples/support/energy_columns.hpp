@@ -23,7 +23,7 @@ std::vector<std::string> energy_columns(const S& s) {
   c.insert(c.end(), {"work_prescribed_J", "work_gravity_J", "work_in_J", "kinetic_verlet_J", "rotational_J",
                      "bond_energy_J", "contact_normal_energy_J", "contact_tangential_energy_J", "dissipated_bonds_J",
                      "dissipated_normal_damping_J", "dissipated_tangential_damping_J", "dissipated_friction_J",
-                     "friction_unstored_J", "energy_residual_J"});
+                     "friction_unstored_J", "dissipated_local_damping_J", "energy_residual_J"});
   return c;
 }
 
@@ -41,7 +41,7 @@ inline std::vector<double> energy_values(const EnergyAccount& a) {
   v.insert(v.end(), a.wall_work.begin(), a.wall_work.end());
   v.insert(v.end(), {a.prescribed_work, a.gravity_work, a.work_in(), a.kinetic, a.rotational, a.bond,
                      a.contact_normal, a.contact_tangential, a.bond_damage, a.contact_normal_damping,
-                     a.contact_tangential_damping, a.friction, a.friction_unstored, a.residual()});
+                     a.contact_tangential_damping, a.friction, a.friction_unstored, a.local_damping, a.residual()});
   return v;
 }
 

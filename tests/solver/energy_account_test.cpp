@@ -39,7 +39,8 @@ void print(const EnergyAccount& a, const char* what) {
                << a.bond << ", contact " << a.contact_normal << " + " << a.contact_tangential
                << "); dissipated " << a.dissipated() << " (bonds " << a.bond_damage << ", normal dashpot "
                << a.contact_normal_damping << ", tangential dashpot " << a.contact_tangential_damping
-               << ", friction " << a.friction << " of which unstored " << a.friction_unstored << "); residual "
+               << ", friction " << a.friction << " of which unstored " << a.friction_unstored << ", local damping "
+               << a.local_damping << "); residual "
                << a.residual());
 }
 
@@ -346,4 +347,51 @@ TEST_CASE("the account observes only (trajectory bitwise the same without it), i
   print(acc, "drop on a rising wall");
   CHECK(acc.wall_work_total() != 0.0);
   CHECK(std::abs(acc.residual()) < 0.01 * (std::abs(acc.work_in()) + acc.stored_initial));
+}
+
+TEST_CASE("local damping: a block falling under gravity loses alpha M g d to the damping (a_d = (1 - alpha) g), "
+          "and an oscillating block's decay is in local_damping, not in the residual") {
+  const Threads one(1);
+  const double h = 1e-3, g = 9.81, alpha = 0.2;
+  Material m;
+  m.rho = 2000.0;
+  const Law law = unbreakable(1e7, h);
+  {
+    Scene scene(h);
+    scene.add_body(Box(Vec3d::Zero(), Vec3d::Constant(3 * h)), m, "block");
+    SolverConfig cfg;
+    cfg.quiet = true;
+    cfg.gravity = {0, 0, -g};
+    Solver<Law, NoContact, CellListSearch, LocalDampingVerlet> s(scene, law, cfg, {}, LocalDampingVerlet(alpha));
+    s.set_time_step(0.5 * s.stable_dt());
+    s.run(4000);
+    const auto a = s.energy_account();
+    double M = 0.0, d = 0.0;
+    for (std::size_t i = 0; i < s.num_nodes(); ++i) {
+      M += double(s.state().mass[i]);
+      d += -double(s.state().u.z[i]) * double(s.state().mass[i]);
+    }
+    d /= M;
+    print(a, "damped fall");
+    MESSAGE("fell " << d << " m; local damping " << a.local_damping << " J against alpha M g d = " << alpha * M * g * d);
+    CHECK(a.local_damping == doctest::Approx(alpha * M * g * d).epsilon(0.01));
+    CHECK(std::abs(a.residual()) < 1e-3 * a.work_in());
+  }
+  {
+    Scene scene(h);
+    scene.add_body(Box(Vec3d::Zero(), Vec3d(8 * h, 3 * h, 3 * h)), m, "bar");
+    SolverConfig cfg;
+    cfg.quiet = true;
+    Solver<Law, NoContact, CellListSearch, LocalDampingVerlet> s(scene, law, cfg, {}, LocalDampingVerlet(alpha));
+    s.set_time_step(0.5 * s.stable_dt());
+    // A standing wave along the bar: a velocity field that sums to zero.
+    for (std::size_t i = 0; i < s.num_nodes(); ++i)
+      s.state().v.set(i, Vec3d(0.05 * std::cos(3.14159265358979 * s.state().X.x[i] / (8 * h)), 0, 0));
+    s.run(3000);
+    const auto a = s.energy_account();
+    print(a, "damped oscillation");
+    MESSAGE("local damping " << a.local_damping << " J of the initial " << a.stored_initial << " J");
+    CHECK(a.local_damping > 0.5 * a.stored_initial);              // the oscillation is mostly damped out...
+    CHECK(std::abs(a.residual()) < 0.01 * a.local_damping);      // ...and the account says where it went
+  }
 }

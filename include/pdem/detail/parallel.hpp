@@ -5,7 +5,10 @@
 /// Serial or parallel, every loop writes only its own items, so results do
 /// not depend on the choice.
 
+#include <algorithm>
+#include <array>
 #include <cstddef>
+#include <vector>
 
 namespace pdem::detail {
 
@@ -13,5 +16,48 @@ namespace pdem::detail {
 inline constexpr std::size_t omp_min_items = 4096;
 /// Per-node loops over bonds (about 100 bonds per node).
 inline constexpr std::size_t omp_min_bond_nodes = 256;
+
+/// K sums over i in [0, n) of f(i, acc) (which adds into acc), in fixed
+/// blocks summed in order: the result does not depend on the thread count.
+template <int K, class F>
+std::array<double, K> fixed_order_sums(std::size_t n, F&& f) {
+  constexpr std::size_t B = 2048;
+  const std::size_t nb = (n + B - 1) / B;
+  std::vector<std::array<double, K>> part(nb, std::array<double, K>{});
+#pragma omp parallel for if (n > omp_min_items) schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::array<double, K> acc{};
+    for (std::size_t i = b * B; i < std::min(n, (b + 1) * B); ++i) f(i, acc);
+    part[b] = acc;
+  }
+  std::array<double, K> s{};
+  for (const auto& p : part)
+    for (int c = 0; c < K; ++c) s[std::size_t(c)] += p[std::size_t(c)];
+  return s;
+}
+
+/// The same over rows i in [0, n) with ascending keys key(i): the blocks
+/// are the rows whose keys share key / 2048, so rows that add nothing (open
+/// pairs, far wall entries) can come and go without regrouping the sum.
+template <int K, class Key, class F>
+std::array<double, K> fixed_order_sums_keyed(std::size_t n, Key&& key, F&& f) {
+  constexpr std::size_t B = 2048;
+  std::vector<std::size_t> start;
+  for (std::size_t i = 0; i < n; ++i)
+    if (i == 0 || key(i) / B != key(i - 1) / B) start.push_back(i);
+  start.push_back(n);
+  const std::size_t nb = start.size() - 1;
+  std::vector<std::array<double, K>> part(nb, std::array<double, K>{});
+#pragma omp parallel for if (n > omp_min_items) schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::array<double, K> acc{};
+    for (std::size_t i = start[b]; i < start[b + 1]; ++i) f(i, acc);
+    part[b] = acc;
+  }
+  std::array<double, K> s{};
+  for (const auto& p : part)
+    for (int c = 0; c < K; ++c) s[std::size_t(c)] += p[std::size_t(c)];
+  return s;
+}
 
 }  // namespace pdem::detail

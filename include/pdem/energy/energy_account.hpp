@@ -29,8 +29,9 @@ namespace pdem {
 /// for which the discrete work-energy identity is exact. The residual is
 /// then the integration error of the bond and contact laws (zero to
 /// rounding for forces linear along the step), or energy a term creates.
-/// Exact for VelocityVerlet; with another integrator (dynamic relaxation,
-/// local damping) the integrator's own numerical damping is in the residual.
+/// Exact for VelocityVerlet. An integrator that damps and says how much
+/// (`kick_dissipation`, LocalDampingVerlet) has it in `local_damping`; the
+/// damping of one that does not (dynamic relaxation) is in the residual.
 struct EnergyAccount {
   double time = 0.0;                 ///< simulated time [s]
   long long steps = 0;               ///< steps accounted
@@ -77,49 +78,6 @@ struct EnergyAccount {
 };
 
 namespace detail {
-
-/// K sums over i in [0, n) of f(i, acc) (which adds into acc), in fixed
-/// blocks summed in order: the result does not depend on the thread count.
-template <int K, class F>
-std::array<double, K> fixed_order_sums(std::size_t n, F&& f) {
-  constexpr std::size_t B = 2048;
-  const std::size_t nb = (n + B - 1) / B;
-  std::vector<std::array<double, K>> part(nb, std::array<double, K>{});
-#pragma omp parallel for if (n > omp_min_items) schedule(static)
-  for (std::size_t b = 0; b < nb; ++b) {
-    std::array<double, K> acc{};
-    for (std::size_t i = b * B; i < std::min(n, (b + 1) * B); ++i) f(i, acc);
-    part[b] = acc;
-  }
-  std::array<double, K> s{};
-  for (const auto& p : part)
-    for (int c = 0; c < K; ++c) s[std::size_t(c)] += p[std::size_t(c)];
-  return s;
-}
-
-/// The same over rows i in [0, n) with ascending keys key(i): the blocks
-/// are the rows whose keys share key / 2048, so rows that add nothing (open
-/// pairs, far wall entries) can come and go without regrouping the sum.
-template <int K, class Key, class F>
-std::array<double, K> fixed_order_sums_keyed(std::size_t n, Key&& key, F&& f) {
-  constexpr std::size_t B = 2048;
-  std::vector<std::size_t> start;
-  for (std::size_t i = 0; i < n; ++i)
-    if (i == 0 || key(i) / B != key(i - 1) / B) start.push_back(i);
-  start.push_back(n);
-  const std::size_t nb = start.size() - 1;
-  std::vector<std::array<double, K>> part(nb, std::array<double, K>{});
-#pragma omp parallel for if (n > omp_min_items) schedule(static)
-  for (std::size_t b = 0; b < nb; ++b) {
-    std::array<double, K> acc{};
-    for (std::size_t i = start[b]; i < start[b + 1]; ++i) f(i, acc);
-    part[b] = acc;
-  }
-  std::array<double, K> s{};
-  for (const auto& p : part)
-    for (int c = 0; c < K; ++c) s[std::size_t(c)] += p[std::size_t(c)];
-  return s;
-}
 
 /// Energy dissipated by a bond of damage d, per unit reference length and
 /// per V_i V_j [J/m^7]: the area under the envelope up to the largest
@@ -206,12 +164,11 @@ public:
   void begin_step(const S& s, bool refreshed) {
     if (!m_started) {
       start(s);
-      return;
-    }
-    if (refreshed) {
+    } else if (refreshed) {
       m_pres_prev = support_power(s);
       sync_walls(s, false);
     }
+    kick_losses(s);  // the step's first half kick
   }
 
   /// After the step's force evaluation (forces, positions and walls at the
@@ -231,6 +188,7 @@ public:
       m_tw += dt * d[5];
     }
     detect_breaks(s);
+    kick_losses(s);  // the step's second half kick
     ++m_steps;
   }
 
@@ -260,6 +218,7 @@ public:
     a.contact_tangential_damping = m_dt;
     a.friction = m_tw - (st.ct - m_ct0) - m_dt;
     a.friction_unstored = a.friction - m_slide;
+    a.local_damping = m_local;
     return a;
   }
 
@@ -268,7 +227,7 @@ public:
   void save(O& o) const {
     o.pod(std::uint8_t(m_started));
     o.pod(m_steps);
-    for (double x : {m_grav0, m_stored0, m_damage0, m_ct0, m_pres, m_pres_prev, m_dn, m_dt, m_slide, m_tw, m_breaks}) o.pod(x);
+    for (double x : {m_grav0, m_stored0, m_damage0, m_ct0, m_pres, m_pres_prev, m_dn, m_dt, m_slide, m_tw, m_breaks, m_local}) o.pod(x);
     for (const auto* v : {&m_wall_work, &m_wall_prev}) {
       o.pod(std::uint64_t(v->size()));
       o.vec(*v);
@@ -283,7 +242,7 @@ public:
   void load(I& in) {
     m_started = in.template pod<std::uint8_t>() != 0;
     m_steps = in.template pod<long long>();
-    for (double* x : {&m_grav0, &m_stored0, &m_damage0, &m_ct0, &m_pres, &m_pres_prev, &m_dn, &m_dt, &m_slide, &m_tw, &m_breaks})
+    for (double* x : {&m_grav0, &m_stored0, &m_damage0, &m_ct0, &m_pres, &m_pres_prev, &m_dn, &m_dt, &m_slide, &m_tw, &m_breaks, &m_local})
       *x = in.template pod<double>();
     // Each vector is preceded by its length (walls, nodes, bonds or 0).
     const auto n = [&](auto& v, const char* what) { in.vec(v, std::size_t(in.template pod<std::uint64_t>()), what); };
@@ -294,6 +253,16 @@ public:
   }
 
 private:
+  // What the integrator's next half kick dissipates, when it says
+  // (LocalDampingVerlet::kick_dissipation); the state is the one the kick
+  // will see (forces current, velocities before the kick).
+  template <class S>
+  void kick_losses(const S& s) {
+    using T = typename S::scalar_type;
+    if constexpr (requires { s.integrator().kick_dissipation(s.state(), T(0)); })
+      m_local += s.integrator().kick_dissipation(s.state(), T(0.5 * s.dt()));
+  }
+
   struct Stored {
     double kin = 0, rot = 0, bond = 0, cn = 0, ct = 0, damage = 0;
   };
@@ -309,7 +278,7 @@ private:
     m_ct0 = st.ct;
     m_pres = 0.0;
     m_pres_prev = support_power(s);
-    m_dn = m_dt = m_slide = m_tw = m_breaks = 0.0;
+    m_dn = m_dt = m_slide = m_tw = m_breaks = m_local = 0.0;
     m_wall_work.clear();
     m_wall_prev.clear();
     sync_walls(s, false);
@@ -513,6 +482,7 @@ private:
   double m_grav0 = 0.0, m_stored0 = 0.0, m_damage0 = 0.0, m_ct0 = 0.0;
   double m_pres = 0.0, m_pres_prev = 0.0;
   double m_dn = 0.0, m_dt = 0.0, m_slide = 0.0, m_tw = 0.0, m_breaks = 0.0;
+  double m_local = 0.0;  // integrator (local) damping, Integ::kick_dissipation
   std::vector<double> m_wall_work, m_wall_prev;  // m_wall_prev: per wall F (3) and displacement (3)
   std::vector<index_t> m_prev_intact;            // PMB: intact counts at the last step
   std::vector<std::uint8_t> m_broken;            // PMB: bonds already accounted as broken

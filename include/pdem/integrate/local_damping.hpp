@@ -5,11 +5,14 @@
 /// `--damping` option; its cost and effect are measured in docs/tradeoffs.md).
 
 #include <pdem/concepts.hpp>
+#include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/velocity_verlet.hpp>
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 namespace pdem {
@@ -41,6 +44,26 @@ struct LocalDampingVerlet {
   template <class T>
   void after_force(NodeState<T>& s, T dt) const {
     kick(s, T(0.5) * dt);
+  }
+
+  /// Energy [J] that a damped kick of length h [s] from the current state
+  /// takes out: per free dof, m h alpha |a| sign(v) (v + v') / 2, with v'
+  /// the velocity after the kick as kick() computes it. The energy account
+  /// (Solver::energy_account(), `local_damping`) calls it before each half
+  /// kick; a fixed-order sum, independent of the thread count.
+  template <class T>
+  double kick_dissipation(const NodeState<T>& s, T h) const {
+    const T a_d = T(alpha);
+    const auto d = detail::fixed_order_sums<1>(s.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+      for (int c = 0; c < 3; ++c) {
+        if (s.fix[i] & (1u << c)) continue;
+        const T v = s.v[c][i], a = s.f[c][i] * s.inv_mass[i] + s.gravity[c];
+        const T sgn = v > T(0) ? T(1) : (v < T(0) ? T(-1) : T(0));
+        const T damp = a_d * std::abs(a) * sgn, nv = v + h * (a - damp);
+        acc[0] += double(s.mass[i]) * double(h) * double(damp) * 0.5 * (double(v) + double(nv));
+      }
+    });
+    return d[0];
   }
 
 private:
