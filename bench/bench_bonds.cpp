@@ -1,5 +1,5 @@
 // Bond-force step on the DC (Brazilian) specimen at the paper's resolution
-// (MODEL.md 5.1: cylinder D = 50 mm, t = 25 mm along y, h = D/64, delta = 3h:
+// (docs/model.md 5.1: cylinder D = 50 mm, t = 25 mm along y, h = D/64, delta = 3h:
 // about 103,000 nodes and 11.7 million directed bonds), for PMB and the
 // bilinear law, float and double, 1 and 2 threads.
 //

@@ -1,5 +1,5 @@
 // DEM contact on the DC (Brazilian) specimen at the paper's resolution
-// (MODEL.md 5.1: cylinder D = 50 mm, t = 25 mm along y, h = D/64, delta = 3h,
+// (docs/model.md 5.1: cylinder D = 50 mm, t = 25 mm along y, h = D/64, delta = 3h,
 // about 103,000 nodes), bilinear bond law in double:
 //
 //   ContactStage/<scene>     the contact stage alone (list check, pair and wall

@@ -1,4 +1,4 @@
-// Family construction (MODEL.md 1) on the DC specimen at the paper's
+// Family construction (docs/model.md 1) on the DC specimen at the paper's
 // resolution (about 103,000 nodes, 11.7 million directed bonds), for both
 // neighbour searches, 1 and 2 threads; and the whole solver set-up
 // (families, lattice stencil, stable time step, first force evaluation).

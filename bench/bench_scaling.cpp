@@ -1,7 +1,7 @@
 // How the cost of a PD time step grows with the node count, and the memory
 // it takes: the DC disc (D = 50 mm, t = 25 mm along y) at h = D/32, D/48 and
 // D/64 (the paper), and the stack of three such discs (centres at z = 25,
-// 75 and 125 mm, MODEL.md 5.2) at D/48 and D/64 (the paper, about 310,000
+// 75 and 125 mm, docs/model.md 5.2) at D/48 and D/64 (the paper, about 310,000
 // nodes). PMB in double, no contact, velocity Verlet; one full step
 // (kick, drift, bond forces, kick, watchdog) per iteration.
 //

@@ -151,7 +151,7 @@ int run_dem(const Args& a) {
   }
   // A packing of free spheres is not a lattice Scene (its spheres overlap
   // by design), so the contact stage is driven directly: the solver's step
-  // with no bonds (MODEL.md 3-4).
+  // with no bonds (docs/model.md 3-4).
   const std::size_t n = p.size();
   const double V = kH * kH * kH;  // node volume; mass = rho pi d^3 / 6 as a sphere
   const double m = kRho * std::numbers::pi * kH * kH * kH / 6.0;

@@ -1,6 +1,6 @@
 /// crushable_stack: compressive failure of three crushable compacted-clay
 /// discs stacked in lower, middle and upper layers, crushed by the upper
-/// wall (MODEL.md 5.2; Fukumoto & Shimbo, PD-DEM for compacted clay,
+/// wall (docs/model.md 5.2; Fukumoto & Shimbo, PD-DEM for compacted clay,
 /// section 4).
 ///
 ///   ./build/examples/crushable_stack --out out/stack
@@ -493,7 +493,7 @@ int main(int argc, char** argv) {
   o.run.mat.wall_friction = 0.0;
   Cli cli("crushable_stack",
           "Compressive failure of three crushable compacted-clay discs (D = 50 mm, t = 25 mm) stacked between a\n"
-          "fixed bottom wall and a top wall moving down from z = 150 mm to 100 mm (MODEL.md 5.2). Writes the wall\n"
+          "fixed bottom wall and a top wall moving down from z = 150 mm to 100 mm (docs/model.md 5.2). Writes the wall\n"
           "force and per-object damage against displacement (CSV + PNG), VTU/PVD damage snapshots at 10..50 mm,\n"
           "the stress field just before the first crack, and summary.json into --out.");
   add_common_options(cli, o.run, "speed of the top wall, moving down [m/s] (the paper: 0.05)");

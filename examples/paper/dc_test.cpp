@@ -1,6 +1,6 @@
 /// dc_test: the diametral compression (Brazilian) test of a compacted-clay
 /// disc with a 15 mm pre-crack at 45 degrees, as in the source paper
-/// (MODEL.md 5.1; Fukumoto & Shimbo, PD-DEM for compacted clay, section 3).
+/// (docs/model.md 5.1; Fukumoto & Shimbo, PD-DEM for compacted clay, section 3).
 ///
 ///   ./build/examples/dc_test --out out/dc            # default resolution
 ///   ./build/examples/dc_test --resolution 64 --out out/dc64   # the paper's h
@@ -63,9 +63,9 @@ struct DcOptions {
   /// by 2.16 %, measured). The energy-equivalent rule peaks later (3.8 %):
   /// give it --strain-max 0.042.
   double strain_max = 0.030;
-  bool partial_volume = false;      ///< PA-HHB partial-volume bond weights (MODEL.md 4a)
-  bool surface_correction = false;  ///< volume-method surface correction (MODEL.md 4a)
-  std::string integrator = "verlet";  ///< verlet, or adr (adaptive dynamic relaxation, MODEL.md 4)
+  bool partial_volume = false;      ///< PA-HHB partial-volume bond weights (docs/model.md 4a)
+  bool surface_correction = false;  ///< volume-method surface correction (docs/model.md 4a)
+  std::string integrator = "verlet";  ///< verlet, or adr (adaptive dynamic relaxation, docs/model.md 4)
   double damping = 0.0;             ///< Cundall local damping coefficient of the Verlet kicks [-]
   RestartOptions restart;           ///< checkpoints, --resume (support/restart.hpp)
 };
@@ -469,7 +469,7 @@ int main(int argc, char** argv) {
   Cli cli("dc_test",
           "Diametral compression (Brazilian) test of a compacted-clay disc (D = 50 mm, t = 25 mm) with a 15 mm\n"
           "pre-crack at 45 degrees, between two rigid walls; PD-DEM with bilinear bond softening, as in the\n"
-          "source paper (MODEL.md 5.1). Writes stress_strain.csv/.png, VTU/PVD damage snapshots, mid-plane\n"
+          "source paper (docs/model.md 5.1). Writes stress_strain.csv/.png, VTU/PVD damage snapshots, mid-plane\n"
           "damage PNGs and summary.json into --out.");
   add_common_options(cli, o.run, "speed of the lower wall, moving up [m/s] (the paper: 0.001; the default is 10x faster, docs/tradeoffs.md)");
   cli.number("strain-max", o.strain_max, "stop at this axial strain (wall displacement / D) [-]",
@@ -482,8 +482,8 @@ int main(int argc, char** argv) {
     });
   };
   on_off("partial-volume", o.partial_volume,
-         "partial-volume (PA-HHB) weights of the bonds near the horizon (MODEL.md 4a)");
-  on_off("surface-correction", o.surface_correction, "volume-method surface correction of the bonds (MODEL.md 4a)");
+         "partial-volume (PA-HHB) weights of the bonds near the horizon (docs/model.md 4a)");
+  on_off("surface-correction", o.surface_correction, "volume-method surface correction of the bonds (docs/model.md 4a)");
   cli.choice("integrator", o.integrator,
              "verlet (explicit dynamics), or adr: adaptive dynamic relaxation, one pseudo-step per wall increment",
              {"verlet", "adr"});

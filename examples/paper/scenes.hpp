@@ -1,5 +1,5 @@
 #pragma once
-/// The two scenes of the source paper (MODEL.md 5): the diametral
+/// The two scenes of the source paper (docs/model.md 5): the diametral
 /// compression (DC, Brazilian) disc with its 15 mm pre-crack, and the stack
 /// of three crushable discs. Geometry only (no solver, no walls): the
 /// drivers and the scene tests share these builders.
@@ -17,7 +17,7 @@
 
 namespace pdem::examples {
 
-/// Geometry of the paper's disc specimen (MODEL.md 5.1).
+/// Geometry of the paper's disc specimen (docs/model.md 5.1).
 struct DiscGeometry {
   double diameter = 0.050;   ///< D [m]
   double thickness = 0.025;  ///< t [m]
@@ -43,7 +43,7 @@ struct DiscGeometry {
   }
 };
 
-/// The paper's pre-crack (MODEL.md 5.1, 2.4): a segment of `length` through
+/// The paper's pre-crack (docs/model.md 5.1, 2.4): a segment of `length` through
 /// `centre` at `angle_deg` to the horizontal x axis in the x-z plane,
 /// extended along y through the whole thickness (and one spacing beyond, so
 /// the bonds of the face nodes are cut too).
@@ -80,7 +80,7 @@ struct DcScene {
   double upper_wall_z() const { return z_top + 0.5 * scene.h(); }
 };
 
-/// Builds the DC scene of MODEL.md 5.1 with `material` for the disc.
+/// Builds the DC scene of docs/model.md 5.1 with `material` for the disc.
 inline DcScene make_dc_scene(const DiscGeometry& disc, const Material& material,
                              const PrecrackGeometry& crack = {}, bool with_precrack = true) {
   disc.validate();
@@ -93,7 +93,7 @@ inline DcScene make_dc_scene(const DiscGeometry& disc, const Material& material,
   return s;
 }
 
-/// The stack scene of MODEL.md 5.2: three uncracked discs.
+/// The stack scene of docs/model.md 5.2: three uncracked discs.
 struct StackScene {
   Scene scene;
   DiscGeometry disc;

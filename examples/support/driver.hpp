@@ -24,20 +24,20 @@
 
 namespace pdem::examples {
 
-/// Material parameters of the paper's compacted clay (MODEL.md 2.2, 5) and
+/// Material parameters of the paper's compacted clay (docs/model.md 2.2, 5) and
 /// the contact constants the paper leaves open (this library's defaults).
 struct MaterialOptions {
   double E = 4.5e6;           ///< Young's modulus [Pa] (paper)
   double sigma_u = 18e3;      ///< bond-law tensile strength [Pa] (paper)
   double Gf = 12.0;           ///< fracture energy [J/m^2] (paper)
-  double rho = 1900.0;        ///< density [kg/m^3] (not in the paper; MODEL.md 5)
+  double rho = 1900.0;        ///< density [kg/m^3] (not in the paper; docs/model.md 5)
   double nu = 0.25;           ///< contact Poisson ratio [-] (not in the paper)
   double restitution = 0.5;   ///< contact restitution [-] (not in the paper)
   double friction = 0.5;      ///< node-node Coulomb friction [-] (not in the paper)
   double wall_friction = 0.5; ///< wall-node friction [-] (DC: not in the paper; stack: 0)
   /// Micromodulus calibration: "continuum" c = 12 E / (pi delta^4), the
   /// value the paper's figures imply (c = 5.70e17 N/m^6 at h = D/64), or
-  /// "lattice" (reproduces E on the cubic lattice, MODEL.md 2).
+  /// "lattice" (reproduces E on the cubic lattice, docs/model.md 2).
   std::string calibration = "continuum";
   /// How Gf sets the breaking stretch sc (SofteningRule): "paper" (sc =
   /// s0_PMB(Gf), the source paper's rule) or "energy-equivalent" (sc =

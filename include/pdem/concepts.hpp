@@ -10,7 +10,7 @@ struct PointSet;
 struct Families;
 struct Material;
 
-/// A bond force law (MODEL.md 2): a pointwise function of the bond stretch
+/// A bond force law (docs/model.md 2): a pointwise function of the bond stretch
 /// s [-] and of the bond's own history, evaluated by the solver's single
 /// bond loop. Required:
 /// - `L::scalar_type` (float or double) and `L::history_type` (trivial,
@@ -43,7 +43,7 @@ concept BondLaw = requires(const L& law, typename L::scalar_type s, typename L::
 
 /// A neighbour search: `s.build(points, delta)` returns the families
 /// (compressed rows, sorted by neighbour index) of every point: all other
-/// points of the same body within delta (1 + 1e-9) [m] (MODEL.md 1).
+/// points of the same body within delta (1 + 1e-9) [m] (docs/model.md 1).
 template <class S>
 concept NeighborSearch = requires(const S& s, const PointSet& p, double delta) {
   { s.build(p, delta) } -> std::same_as<Families>;
@@ -61,7 +61,7 @@ concept Integrator = requires(I& i, S& state, typename S::scalar_type dt) {
 };
 
 /// An enabled contact law: the pointwise force of one contact of two node
-/// spheres, or of a node sphere and a rigid wall (MODEL.md 3). The solver
+/// spheres, or of a node sphere and a rigid wall (docs/model.md 3). The solver
 /// owns the detection, the per-contact history and the loops; the law only
 /// says what one contact does. Required:
 /// - `C::scalar_type` (float or double), `C::vec_type` (3-vector of it) and

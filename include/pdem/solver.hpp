@@ -44,8 +44,8 @@ struct NodeSet {
 /// Run-time options of a solver.
 struct SolverConfig {
   double m_ratio = 3.0;             ///< horizon delta = m_ratio h [-]
-  bool partial_volume = false;      ///< PA-HHB partial-volume bond weights (MODEL.md 4a)
-  bool surface_correction = false;  ///< volume-method surface correction (MODEL.md 4a)
+  bool partial_volume = false;      ///< PA-HHB partial-volume bond weights (docs/model.md 4a)
+  bool surface_correction = false;  ///< volume-method surface correction (docs/model.md 4a)
   double dt = 0.0;                  ///< time step [s]; 0 = dt_safety times the stable estimate
   double dt_safety = 0.8;           ///< safety factor used when dt = 0 [-]
   bool strict_dt = false;           ///< throw instead of warning when dt exceeds the stable estimate
@@ -71,8 +71,8 @@ struct Diagnostics {
   long long bonds = 0;         ///< all directed bonds
 };
 
-/// Bond-based peridynamics (MODEL.md 2) on a Scene, advanced by explicit
-/// time integration, optionally coupled to DEM contact (MODEL.md 3).
+/// Bond-based peridynamics (docs/model.md 2) on a Scene, advanced by explicit
+/// time integration, optionally coupled to DEM contact (docs/model.md 3).
 ///
 /// @tparam Law     bond force law (pdem::BondLaw): Pmb, BilinearSoftening
 /// @tparam Contact contact law; NoContact compiles the contact stage out
@@ -318,7 +318,7 @@ public:
 
   // ----------------------------------------------------------- observables
 
-  /// Local damage phi_i = 1 - sum_j mu_ij V_j / sum_j V_j (MODEL.md 2.3).
+  /// Local damage phi_i = 1 - sum_j mu_ij V_j / sum_j V_j (docs/model.md 2.3).
   std::vector<T> damage() const {
     const std::size_t n = m_state.size();
     std::vector<T> phi(n, T(0));
@@ -336,7 +336,7 @@ public:
   }
 
   /// Node stress approximation sigma_i = 1/2 sum_j f_ij (x) xi_ij V_j [Pa]
-  /// (MODEL.md 2.3), as 6 components xx, yy, zz, xy, yz, xz.
+  /// (docs/model.md 2.3), as 6 components xx, yy, zz, xy, yz, xz.
   std::array<std::vector<T>, 6> stress() const {
     const std::size_t n = m_state.size();
     std::array<std::vector<T>, 6> sig;
@@ -448,7 +448,7 @@ public:
   // explicit instantiation of a NoContact solver compiles, and calling one
   // without contact stops at a readable static_assert.
 
-  /// Adds a rigid wall (MODEL.md 3); throws pdem::InvalidArgument naming a
+  /// Adds a rigid wall (docs/model.md 3); throws pdem::InvalidArgument naming a
   /// bad field (zero normal: "Wall.normal"). @return the wall id (0, 1, ...)
   template <class C = Contact>
   int add_wall(const Wall& w) {
@@ -703,7 +703,7 @@ private:
     m_hist.assign(m_fam.num_bonds(), Law::intact_history());
     build_stencil(scene);
     const std::size_t n = m_state.size();
-    // Family volumes (surface correction, MODEL.md 4a) over the initial family.
+    // Family volumes (surface correction, docs/model.md 4a) over the initial family.
     m_family_volume.assign(n, T(0));
     for (std::size_t i = 0; i < n; ++i) {
       double vh = 0.0;
@@ -735,7 +735,7 @@ private:
     compute_forces();
   }
 
-  // Every body lies on a cubic lattice of spacing h (MODEL.md 1), so each
+  // Every body lies on a cubic lattice of spacing h (docs/model.md 1), so each
   // reference bond is xi = h n with n an integer offset inside the horizon
   // ball (122 of them for m_ratio = 3). Each bond keeps n packed in 16 bits
   // (5 bits per component), and the bond loop rebuilds xi from it with a few
@@ -861,7 +861,7 @@ private:
 
   // Calls f(k, j, xi, eta+xi, |xi|, |eta+xi|, weight) for each bond of i.
   // The deformed bond is xi + (u_j - u_i): computed from displacements so
-  // that float keeps the stretch accurate far from the origin (MODEL.md 4).
+  // that float keeps the stretch accurate far from the origin (docs/model.md 4).
   template <bool PV, bool SC, class F>
   void for_each_bond(std::size_t i, F&& f) const {
     const T Xi = m_state.X.x[i], Yi = m_state.X.y[i], Zi = m_state.X.z[i];

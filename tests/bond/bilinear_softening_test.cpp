@@ -1,4 +1,4 @@
-// Bilinear softening bond law (docs/model.md, "Bilinear softening"): the force-stretch envelope
+// Bilinear softening bond law (docs/model.md 2.2): the force-stretch envelope
 // against its closed form, secant unloading, irreversibility, intact
 // compression, breakage beyond sc, and the calibration from the paper's
 // material values.
@@ -12,7 +12,7 @@
 
 namespace {
 
-// Closed-form envelope of MODEL.md 2.2, written independently of the law.
+// Closed-form envelope of docs/model.md 2.2, written independently of the law.
 double envelope(double c, double s1, double sc, double s) {
   if (s <= s1) return c * s;
   if (s < sc) return c * s1 * (sc - s) / (sc - s1);
@@ -31,7 +31,7 @@ constexpr double c0 = 1.0e17, s1 = 0.004, sc = 0.04, delta = 3e-3;
 
 }  // namespace
 
-TEST_CASE_TEMPLATE("BilinearSoftening: monotonic loading follows the closed-form envelope of MODEL.md 2.2", T, float,
+TEST_CASE_TEMPLATE("BilinearSoftening: monotonic loading follows the closed-form envelope of docs/model.md 2.2", T, float,
                    double) {
   const pdem::BilinearSoftening<T> law(c0, s1, sc, delta);
   double max_rel = 0.0;
@@ -89,7 +89,7 @@ TEST_CASE_TEMPLATE("BilinearSoftening: the energy dissipated by a bond broken sl
                    "c s1 sc / 2",
                    T, float, double) {
   // Work done on one bond loaded quasi-statically from 0 to beyond sc
-  // (trapezoidal rule on the force the law returns), MODEL.md 2.2: the work to
+  // (trapezoidal rule on the force the law returns), docs/model.md 2.2: the work to
   // break a bond per unit length and per V_i V_j is c s1 sc / 2.
   const pdem::BilinearSoftening<T> law(c0, s1, sc, delta);
   typename pdem::BilinearSoftening<T>::history_type d = law.intact_history();

@@ -1,4 +1,4 @@
-// Horizon and micromodulus (MODEL.md 1, 2, 4a): the discrete family of an
+// Horizon and micromodulus (docs/model.md 1, 2, 4a): the discrete family of an
 // interior lattice node, counted and summed by brute force independently of
 // pdem::Horizon.
 #include <pdem/pdem.hpp>
@@ -16,7 +16,7 @@ struct Moments {
 };
 
 // Brute force over integer lattice offsets in units of h, with the
-// PA-HHB weight written from MODEL.md 4a.
+// PA-HHB weight written from docs/model.md 4a.
 Moments brute(double m, bool pv) {
   Moments r;
   const int k = int(m) + 2;

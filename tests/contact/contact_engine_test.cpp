@@ -1,4 +1,4 @@
-// Contact detection and the contact stage of the solver (MODEL.md 3):
+// Contact detection and the contact stage of the solver (docs/model.md 3):
 // who may touch, conservation, determinism, history across rebuilds, force
 // transmission between bodies, and the contact time step.
 

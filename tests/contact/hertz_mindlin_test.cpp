@@ -1,4 +1,4 @@
-// The Hertz-Mindlin contact law (MODEL.md 3), pointwise and in node-node
+// The Hertz-Mindlin contact law (docs/model.md 3), pointwise and in node-node
 // impacts: expectations are Hertz (1882), Mindlin (1949) and Coulomb closed
 // forms, and the restitution coefficient given as input.
 

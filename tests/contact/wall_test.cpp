@@ -1,4 +1,4 @@
-// Node-wall contact (MODEL.md 3): every expectation is a closed form of
+// Node-wall contact (docs/model.md 3): every expectation is a closed form of
 // rigid-body or Hertz contact mechanics, never a number the code produced.
 
 #include "contact_helpers.hpp"

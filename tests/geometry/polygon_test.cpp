@@ -1,4 +1,4 @@
-// Pre-cracks (MODEL.md 2.4): exactly the bonds whose reference segment
+// Pre-cracks (docs/model.md 2.4): exactly the bonds whose reference segment
 // crosses the polygon are cut, both directions of each pair, checked against
 // a segment-polygon intersection written independently here (plane from
 // three vertices, winding angle in 3-D).

@@ -1,4 +1,4 @@
-// Lattice discretisation of bodies (MODEL.md 1): nodes are cell-centred, so
+// Lattice discretisation of bodies (docs/model.md 1): nodes are cell-centred, so
 // the cells of a box's nodes tile it exactly, every body is symmetric about
 // its centre, and the node volume converges to the shape's volume.
 #include <pdem/pdem.hpp>

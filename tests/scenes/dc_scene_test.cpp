@@ -1,4 +1,4 @@
-// The DC scene of the paper (MODEL.md 5.1): the disc's node count against
+// The DC scene of the paper (docs/model.md 5.1): the disc's node count against
 // its analytic volume, the lattice's symmetry and the wall planes, and the
 // pre-crack where the paper puts it (15 mm, 45 degrees to the horizontal,
 // through the centre and the whole thickness), checked against a crossing

@@ -1,4 +1,4 @@
-// The stack scene of the paper (MODEL.md 5.2): three uncracked copies of the
+// The stack scene of the paper (docs/model.md 5.2): three uncracked copies of the
 // DC disc in lower, middle and upper layers between z = 0 and z = 150 mm;
 // node counts against the analytic volume, disc centres, touching but not
 // overlapping neighbours, walls tangent to the node spheres.

@@ -1,4 +1,4 @@
-// Neighbour searches (MODEL.md 1): the KD-tree and the cell list produce the
+// Neighbour searches (docs/model.md 1): the KD-tree and the cell list produce the
 // same families, and both equal an O(n^2) brute-force search.
 #include <pdem/pdem.hpp>
 

@@ -1,4 +1,4 @@
-// Reproducibility (issue 2, MODEL.md 4): results are bitwise identical for 1,
+// Reproducibility (issue 2, docs/model.md 4): results are bitwise identical for 1,
 // 2 and 3 OpenMP threads on a loaded, damaging body (every node loop writes
 // only its own node, every reduction is serial), and float stays within a
 // stated bound of double.

@@ -261,7 +261,7 @@ TEST_CASE("notched PMB block pulled apart: bond dissipation = energy of the brok
 }
 
 TEST_CASE("notched bilinear block pulled apart: bond dissipation between the work to break the broken bonds "
-          "(c s1 sc |xi| V^2 / 2 each, MODEL.md 2.2) and that of every damaged bond; residual < 1 % of the work in" *
+          "(c s1 sc |xi| V^2 / 2 each, docs/model.md 2.2) and that of every damaged bond; residual < 1 % of the work in" *
           doctest::test_suite("long")) {
   const Threads one(1);
   const double E = 4.5e6, Gf = 1.0, su = 18e3;

@@ -1,4 +1,4 @@
-// Energy conservation (MODEL.md 4): velocity Verlet is symplectic, so an
+// Energy conservation (docs/model.md 4): velocity Verlet is symplectic, so an
 // undamped elastic body keeps kinetic + elastic energy constant up to an
 // O(dt^2) bounded oscillation, with no secular drift.
 #include <pdem/pdem.hpp>

@@ -1,4 +1,4 @@
-// The bond loop against the energy it derives from (MODEL.md 2): the force on
+// The bond loop against the energy it derives from (docs/model.md 2): the force on
 // every node is minus the gradient of the elastic energy (central finite
 // differences), bond forces are central and pairwise (Newton's third law:
 // zero net force and torque), and a free body conserves momentum.

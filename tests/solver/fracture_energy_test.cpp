@@ -1,4 +1,4 @@
-// Fracture energy of the PMB and bilinear laws (docs/model.md, "Bond laws"):
+// Fracture energy of the PMB and bilinear laws (docs/model.md 2.1, 2.2):
 // a pre-notched block pulled apart at its
 // ends until it splits in two, with the energy actually dissipated measured
 // from the balance  dissipated = external work - (kinetic - kinetic_0) -

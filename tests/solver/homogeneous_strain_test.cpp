@@ -1,4 +1,4 @@
-// Stress approximation under a homogeneous strain (MODEL.md 2.3, 4a):
+// Stress approximation under a homogeneous strain (docs/model.md 2.3, 4a):
 // sigma_i = 1/2 sum_j f_ij (x) xi_ij V_j at a node deep inside a box, against
 // C : eps with the stiffness computed independently from the lattice stencil.
 #include <pdem/pdem.hpp>
@@ -13,7 +13,7 @@ namespace {
 constexpr double E = 4.5e6, h = 1e-3;
 
 // Stencil sums over an interior node's family, in units of h, with the
-// PA-HHB weight of MODEL.md 4a: m4 = sum xi_x^4/|xi|^3, m22 = sum
+// PA-HHB weight of docs/model.md 4a: m4 = sum xi_x^4/|xi|^3, m22 = sum
 // xi_x^2 xi_y^2/|xi|^3.
 struct Stencil {
   double m4 = 0, m22 = 0;

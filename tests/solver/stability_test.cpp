@@ -1,4 +1,4 @@
-// Stability of explicit integration (MODEL.md 4): the Silling & Askari
+// Stability of explicit integration (docs/model.md 4): the Silling & Askari
 // (2005) estimate dt_crit = min_i sqrt(2 rho / sum_j V_j c / |xi|) must be
 // conservative. Below it the energy stays bounded; above the true limit the
 // watchdog stops the run naming the step and the node. The test bisects

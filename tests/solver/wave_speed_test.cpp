@@ -1,4 +1,4 @@
-// Longitudinal plane wave (MODEL.md 2, 4): in uniaxial strain a long-wave
+// Longitudinal plane wave (docs/model.md 2, 4): in uniaxial strain a long-wave
 // pulse travels at sqrt(C11 / rho) with C11 = 1.2 E (lattice-calibrated c).
 //
 // A right-moving Gaussian displacement pulse u_x = A exp(-(x - x0)^2 / 2

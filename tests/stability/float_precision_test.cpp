@@ -3,7 +3,7 @@
 // and in double. Velocity Verlet conserves a shadow energy, so the energy
 // must not drift; float adds round-off to every stretch, which the
 // displacement form xi + (u_j - u_i) keeps at ulp(u) / h instead of
-// ulp(|x|) / h (MODEL.md 4).
+// ulp(|x|) / h (docs/model.md 4).
 #include "stability_helpers.hpp"
 
 #include <doctest/doctest.h>

@@ -1,6 +1,6 @@
 // Loading rate from the paper's 0.001 m/s up to 100 times faster, on a
 // small bilinear-softening bar pulled to rupture: no rate may produce a
-// non-finite state, damage stays in [0, 1] (MODEL.md 2.2: d is a clipped
+// non-finite state, damage stays in [0, 1] (docs/model.md 2.2: d is a clipped
 // maximum, phi a volume fraction) and never decreases.
 #include "stability_helpers.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
 /// Bilinear softening bond law (Niazi et al. 2021, as used by the source
-/// paper), with irreversible damage and secant unloading (docs/model.md,
+/// paper), with irreversible damage and secant unloading (docs/model.md 2.2,
 /// "Bilinear softening").
 
 #include <pdem/bond/micromodulus.hpp>
@@ -14,7 +14,7 @@
 namespace pdem {
 
 /// How BilinearSoftening::from_material turns a fracture energy Gf into the
-/// breaking stretch sc (docs/model.md, "Bilinear softening").
+/// breaking stretch sc (docs/model.md 2.2, "Bilinear softening: calibration").
 enum class SofteningRule {
   /// The source paper's: sc = s0_PMB(Gf), the PMB model's own critical
   /// stretch, and s1 = sigma_u / E added. Dissipates (s1 / s0) Gf.

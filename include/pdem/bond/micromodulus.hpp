@@ -1,6 +1,6 @@
 #pragma once
 /// The horizon and the micromodulus of bond-based peridynamics
-/// (MODEL.md 2 and 4a).
+/// (docs/model.md 2 and 4a).
 
 #include <pdem/errors.hpp>
 
@@ -22,7 +22,7 @@ enum class Calibration {
 
 /// The horizon of a lattice discretisation: spacing h, delta = m h, and the
 /// optional partial-volume weighting of bonds near the horizon's edge
-/// (PA-HHB, MODEL.md 4a).
+/// (PA-HHB, docs/model.md 4a).
 struct Horizon {
   double h;                     ///< lattice spacing [m]
   double m_ratio = 3.0;         ///< delta / h [-]
@@ -85,7 +85,7 @@ struct Horizon {
 };
 
 /// Micromodulus c [N/m^6] of a bond-based material of Young's modulus `E`
-/// [Pa] (Poisson ratio 1/4), MODEL.md 2.
+/// [Pa] (Poisson ratio 1/4), docs/model.md 2.
 inline double micromodulus(double E, const Horizon& hz, Calibration cal) {
   detail::require_positive("E (Young's modulus)", E);
   const double d = hz.delta();

@@ -1,5 +1,5 @@
 #pragma once
-/// Contact detection and the contact stage of the solver (MODEL.md 3):
+/// Contact detection and the contact stage of the solver (docs/model.md 3):
 /// Verlet lists on a cell grid, candidate filtering, per-contact tangential
 /// history that survives every rebuild, rigid walls, free-node rotation.
 

@@ -1,6 +1,6 @@
 #pragma once
 /// Hertz-Mindlin contact with restitution damping and Coulomb friction
-/// (MODEL.md 3): the pointwise contact law of one pair of node spheres, or
+/// (docs/model.md 3): the pointwise contact law of one pair of node spheres, or
 /// of a node sphere and a rigid wall.
 
 #include <pdem/concepts.hpp>
@@ -120,7 +120,8 @@ inline double hertz_damping_for_restitution(double e) {
 /// `v_n = v_rel . n` is positive when the pair separates; `n` is the unit
 /// normal pointing towards the node the force acts on.
 ///
-/// Where this differs from MODEL.md 3 / LIGGGHTS: the normal force is
+/// Where this differs from LIGGGHTS and from the closed-form damping of
+/// docs/model.md 3 (Departure 5 there): the normal force is
 /// clipped at zero. Unclipped, the damping makes it attractive at the end
 /// of every damped contact; with beta = ln e / sqrt(ln^2 e + pi^2) the
 /// rebound speed is then exactly e v, but the attractive tail carries 10 %
@@ -134,7 +135,7 @@ inline double hertz_damping_for_restitution(double e) {
 /// scaled ODE solved once per value of e). The rebound speed is e v and
 /// J_t = mu J_n in gross sliding, both to < 1e-4.
 ///
-/// Pair constants, from the two bodies' Material (MODEL.md 3):
+/// Pair constants, from the two bodies' Material (docs/model.md 3):
 /// `1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j`,
 /// `1/G* = 2(2-nu_i)(1+nu_i)/E_i + 2(2-nu_j)(1+nu_j)/E_j`; a rigid wall
 /// contributes nothing to either sum. The pair's restitution and friction

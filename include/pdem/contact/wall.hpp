@@ -1,5 +1,5 @@
 #pragma once
-/// Rigid planar walls with a prescribed velocity (MODEL.md 3).
+/// Rigid planar walls with a prescribed velocity (docs/model.md 3).
 
 #include <pdem/errors.hpp>
 #include <pdem/types.hpp>

@@ -1,6 +1,6 @@
 #pragma once
 /// Planar polygons: pre-cracks that cut every bond crossing them
-/// (MODEL.md 2.4).
+/// (docs/model.md 2.4).
 
 #include <pdem/errors.hpp>
 #include <pdem/types.hpp>

@@ -4,7 +4,7 @@
 /// A shape is anything that satisfies `pdem::Shape`: it answers whether a
 /// point [m] lies inside it and gives an axis-aligned bounding box [m] that
 /// encloses it. Node centres sit on a cell-centred cubic lattice anchored at
-/// the shape's `anchor()` (MODEL.md 1), so a symmetric shape gets a
+/// the shape's `anchor()` (docs/model.md 1), so a symmetric shape gets a
 /// symmetric set of nodes.
 
 #include <pdem/errors.hpp>

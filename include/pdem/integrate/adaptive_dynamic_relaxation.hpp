@@ -19,7 +19,7 @@ namespace pdem {
 /// Adaptive dynamic relaxation (ADR) after Kilic & Madenci (2010), "An
 /// adaptive dynamic relaxation method for quasi-static simulations using
 /// the peridynamic theory", Theor. Appl. Fract. Mech. 53, eqs. 19-27
-/// (MODEL.md 4). An integrator policy for pdem::Solver:
+/// (docs/model.md 4). An integrator policy for pdem::Solver:
 ///
 /// @code
 /// pdem::Solver<pdem::Pmb<double>, pdem::NoContact, pdem::CellListSearch,

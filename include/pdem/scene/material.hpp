@@ -8,8 +8,8 @@ namespace pdem {
 /// Material of one body. The bond law carries the peridynamic parameters
 /// (micromodulus, critical stretches); this carries what the rest of the
 /// model needs: density for the node masses and the DEM contact parameters
-/// of the node spheres (MODEL.md 3). The paper gives neither density nor the
-/// contact constants; the defaults are this library's choice (MODEL.md 5).
+/// of the node spheres (docs/model.md 3). The paper gives neither density nor the
+/// contact constants; the defaults are this library's choice (docs/model.md 5).
 struct Material {
   double E = 4.5e6;          ///< Young's modulus [Pa] (also the contact modulus)
   double rho = 1900.0;       ///< density [kg/m^3] (paper: not given; 1900 assumed)

@@ -25,7 +25,7 @@ struct Body {
 };
 
 /// Geometry of a simulation before any physics: node reference positions on
-/// a cell-centred cubic lattice of spacing `h` (MODEL.md 1), the body each
+/// a cell-centred cubic lattice of spacing `h` (docs/model.md 1), the body each
 /// node belongs to, and the pre-crack polygons. Every node owns the volume
 /// h^3. Bodies never share a node: two bodies whose node spheres (diameter h)
 /// would overlap are rejected.
@@ -88,7 +88,7 @@ public:
   }
 
   /// Adds a pre-crack: every bond whose reference segment crosses `p` is
-  /// broken before the first step (MODEL.md 2.4).
+  /// broken before the first step (docs/model.md 2.4).
   void add_precrack(const Polygon& p) { m_cracks.push_back(p); }
 
   double h() const noexcept { return m_h; }

@@ -1,6 +1,6 @@
 #pragma once
 /// Peridynamic families in compressed rows (CSR), and the rule that decides
-/// who belongs to a family (MODEL.md 1).
+/// who belongs to a family (docs/model.md 1).
 
 #include <pdem/errors.hpp>
 #include <pdem/types.hpp>
