@@ -3,6 +3,7 @@
 // transmission between bodies, and the contact time step.
 
 #include "contact_helpers.hpp"
+#include "../thread_count.hpp"
 
 #include <doctest/doctest.h>
 
@@ -62,19 +63,6 @@ index_t node_at(const DemSolver& s, const Vec3d& p) {
   FAIL("no node at " << p.transpose());
   return -1;
 }
-
-// Sets the OpenMP thread count for its lifetime.
-struct ThreadCount {
-#ifdef _OPENMP
-  int saved = omp_get_max_threads();
-  explicit ThreadCount(int n) { omp_set_num_threads(n); }
-  ~ThreadCount() { omp_set_num_threads(saved); }
-#else
-  explicit ThreadCount(int) {}
-#endif
-  ThreadCount(const ThreadCount&) = delete;
-  ThreadCount& operator=(const ThreadCount&) = delete;
-};
 
 // A cube of n^3 nodes, every bond broken: a DEM packing of touching spheres,
 // with random velocities (fixed seed) and a floor.
