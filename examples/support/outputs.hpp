@@ -39,6 +39,7 @@ struct Section {
   std::vector<double> x, z, value;
   double y = 0.0;           ///< reference y of the layer [m]
   std::size_t outside = 0;  ///< section nodes outside the window (fragments flown away), not drawn
+  double x0 = NAN, x1 = NAN, z0 = NAN, z1 = NAN;  ///< the window it was taken in (the image's fixed frame) [m]
 };
 
 /// The part of the x-z plane a section image shows [m]: fixed, so that
@@ -66,6 +67,7 @@ Section take_section(const S& s, const std::vector<std::size_t>& nodes, const V&
     sec.value.push_back(double(value[i]));
   }
   if (!nodes.empty()) sec.y = double(st.X.y[nodes.front()]);
+  sec.x0 = window.x0, sec.x1 = window.x1, sec.z0 = window.z0, sec.z1 = window.z1;
   return sec;
 }
 
@@ -83,6 +85,7 @@ inline bool write_section_png(const std::filesystem::path& png, const Section& s
   o.value_max = vmax;
   o.cell_size = h;
   o.point_size = 0.0;
+  o.a_min = sec.x0, o.a_max = sec.x1, o.b_min = sec.z0, o.b_max = sec.z1;
   if (!palette.empty()) o.palette = palette;
   return io::write_field_png(png, sec.x, sec.z, sec.value, o);
 }

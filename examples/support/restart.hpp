@@ -51,6 +51,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <chrono>
 #include <csignal>
 #include <cstdint>
@@ -138,6 +139,7 @@ public:
     put_numbers(key + ".z", s.z);
     put_numbers(key + ".value", s.value);
     put_number(key + ".y", s.y);
+    if (std::isfinite(s.x0)) put_numbers(key + ".window", {s.x0, s.x1, s.z0, s.z1});
   }
 
   bool has(const std::string& key) const { return find(key) != nullptr; }
@@ -183,6 +185,11 @@ public:
     s.z = numbers(key + ".z");
     s.value = numbers(key + ".value");
     s.y = number(key + ".y");
+    if (has(key + ".window")) {
+      const auto w = numbers(key + ".window");
+      if (w.size() != 4) throw bad(key + ".window");
+      s.x0 = w[0], s.x1 = w[1], s.z0 = w[2], s.z1 = w[3];
+    }
     return s;
   }
 

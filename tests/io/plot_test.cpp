@@ -224,4 +224,16 @@ TEST_CASE("write_field_png: a damage map on a plane section gives a PNG and keep
     std::vector<double> a = {0, 1, 0, 1}, b = {0, 0, 1, 1}, v = {0, 0.25, 0.75, 1};
     CHECK(pdem::io::write_field_png(dir.path / "flat.png", a, b, v));
     CHECK(png_size(slurp(dir.path / "flat.png")).first == 900);
+
+    // A fixed frame (a series whose specimen breaks up and leaves): the axes
+    // keep the requested ranges, not the points' box, and the squares keep
+    // the points' own spacing.
+    pdem::io::FieldPlotOptions framed;
+    framed.a_min = -0.5, framed.a_max = 2.0, framed.b_min = -1.0, framed.b_max = 3.0;
+    CHECK(pdem::io::write_field_png(dir.path / "framed.png", a, b, v, framed));
+    const std::string fs_ = slurp(dir.path / "framed.gp");
+    CHECK(fs_.find("set xrange [-0.5:2]") != std::string::npos);
+    CHECK(fs_.find("set yrange [-1:3]") != std::string::npos);
+    CHECK(fs_.find("set autoscale fix") == std::string::npos);
+    CHECK(fs_.find("square of side 1 m") != std::string::npos);
 }

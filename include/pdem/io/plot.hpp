@@ -116,6 +116,10 @@ struct FieldPlotOptions {
     double point_size = 0.0;
     /// gnuplot palette; the default runs blue (intact) - grey - red (broken).
     std::string palette = "defined (0 '#3b4cc0', 0.5 '#dddddd', 1 '#b40426')";
+    /// Fixed axis ranges [m] (`set xrange`/`set yrange`), so that the frames of
+    /// a series compare; NaN (default): fitted to the points.
+    double a_min = std::numeric_limits<double>::quiet_NaN(), a_max = std::numeric_limits<double>::quiet_NaN();
+    double b_min = std::numeric_limits<double>::quiet_NaN(), b_max = std::numeric_limits<double>::quiet_NaN();
     bool equal_axes = true;        ///< same scale on both axes (`set size ratio -1`)
     int width_px = 900;            ///< PNG width [px]
     int height_px = 700;           ///< PNG height [px]
@@ -319,15 +323,22 @@ inline bool field_png(const std::filesystem::path& png_file, std::span<const flo
         b_min = std::min(b_min, triples[i + 1]);
         b_max = std::max(b_max, triples[i + 1]);
     }
-    const double a_range = static_cast<double>(a_max) - static_cast<double>(a_min);
-    const double b_range = static_cast<double>(b_max) - static_cast<double>(b_min);
+    const bool fixed_a = std::isfinite(options.a_min) && std::isfinite(options.a_max) && options.a_max > options.a_min;
+    const bool fixed_b = std::isfinite(options.b_min) && std::isfinite(options.b_max) && options.b_max > options.b_min;
+    if (fixed_a) gp += "set xrange [" + gp_number(options.a_min) + ":" + gp_number(options.a_max) + "]\n";
+    if (fixed_b) gp += "set yrange [" + gp_number(options.b_min) + ":" + gp_number(options.b_max) + "]\n";
+    // The point-count estimate of the cell below needs the points' own box.
+    const double pa_range = static_cast<double>(a_max) - static_cast<double>(a_min);
+    const double pb_range = static_cast<double>(b_max) - static_cast<double>(b_min);
+    const double a_range = fixed_a ? options.a_max - options.a_min : pa_range;
+    const double b_range = fixed_b ? options.b_max - options.b_min : pb_range;
     double cell = options.cell_size;
     if (!(cell > 0.0) && count > 1) {
         // Spacing c of a full lattice section: its cells tile the bounding box
         // grown by c/2 on each side, (a + c)(b + c) = count c^2.
         const double m = static_cast<double>(count) - 1.0;
-        const double sum = a_range + b_range;
-        cell = (sum + std::sqrt(sum * sum + 4.0 * m * a_range * b_range)) / (2.0 * m);
+        const double sum = pa_range + pb_range;
+        cell = (sum + std::sqrt(sum * sum + 4.0 * m * pa_range * pb_range)) / (2.0 * m);
     }
     // Approximate plot area: the canvas less margins, tics and colour box.
     const double plot_w = std::max(100.0, options.width_px - 220.0);
@@ -341,7 +352,7 @@ inline bool field_png(const std::filesystem::path& png_file, std::span<const flo
     if (squares) {
         // Squares overlap by about a pixel so antialiased edges leave no seams.
         const std::string half = gp_number(0.5 * cell + 0.6 / px_per_m);
-        gp += "set autoscale fix\n";
+        if (!fixed_a || !fixed_b) gp += "set autoscale fix\n";
         gp += "# each point a square of side " + gp_number(cell) + " m; for a faster look use:\n";
         gp += "# plot " + data + " using 1:2:3 with points pt 5 ps 0.3 palette\n";
         gp += "plot " + data + " using 1:2:(" + half + "):(" + half +
