@@ -53,10 +53,10 @@ namespace {
 using namespace pdem;
 using namespace pdem::examples;
 
-/// Default resolution: 7 min 14 s on 1 thread of the shared 2-core
-/// development machine, 246 s of CPU (docs/validation.md). N = 24 took 27
-/// minutes before the contact speed-ups: the post-fracture contact phase,
-/// not the bonds, sets the cost of this scene.
+/// Default resolution: 192 s of CPU on one thread of the 2-core Xeon
+/// (docs/validation.md, section 2). The phase after fracture, when the
+/// fragments are in contact, costs 1.2-1.4 times the intact one per
+/// node-step (docs/performance.md, "After fracture").
 constexpr int default_resolution = 20;
 
 struct StackOptions {
