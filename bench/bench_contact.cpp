@@ -95,7 +95,7 @@ enum class Kind { intact, unfiltered, fragmented };
 struct Dem {
   std::unique_ptr<DemSolver> solver;
   pdem::NodeState<double> state;  // a frozen copy for the stage-only benchmarks
-  Engine engine;
+  Engine engine{pdem::HertzMindlin<double>{}};
 };
 
 // The disc between two walls that touch its extreme nodes with a small
@@ -127,7 +127,7 @@ Dem& dem(Kind kind) {
   s.compute_forces();
   // A stand-alone engine on a frozen copy of the state: the stage alone.
   d->state = s.state();
-  d->engine.init(d->state, s.bodies(), s.h(), s.horizon().interior_bonds(), cfg.contact);
+  d->engine.init(d->state, s.bodies(), s.h(), s.horizon().interior_bonds(), cfg.contact, s.radius());
   d->engine.add_wall(s.wall(0));
   d->engine.add_wall(s.wall(1));
   d->engine.set_history_dt(s.dt());

@@ -172,10 +172,10 @@ int run_dem(const Args& a) {
   pdem::Families fam;
   fam.offsets.assign(n + 1, 0);
   const std::vector<pdem::index_t> intact(n, 0);
-  pdem::detail::ContactEngine<T, Law> contact;
+  pdem::detail::ContactEngine<T, Law> contact{Law{}};
   pdem::ContactConfig ccfg;
   ccfg.filter_candidates = false;  // every sphere is free: all take part in detection
-  contact.init(s, bodies, kH, 0, ccfg);
+  contact.init(s, bodies, kH, 0, ccfg, std::vector<double>(n, 0.5 * kH));
   const pdem::VelocityVerlet integ;
   const auto bond_intact = [](pdem::offset_t) { return false; };
   auto forces = [&] {
@@ -185,13 +185,15 @@ int run_dem(const Args& a) {
   forces();
   const auto t0 = std::chrono::steady_clock::now();
   for (long long k = 0; k < a.steps; ++k) {
-    contact.kick_rotation(s, intact, T(0.5 * kDt));
+    pdem::FreeRotations<T> rot = contact.rotations(s, intact);
+    integ.before_force_rotation(rot, T(kDt));
     integ.before_force(s, T(kDt));
     contact.set_history_dt(kDt);
     forces();
     contact.set_history_dt(0.0);
     integ.after_force(s, T(kDt));
-    contact.kick_rotation(s, intact, T(0.5 * kDt));
+    pdem::FreeRotations<T> rot2 = contact.rotations(s, intact);
+    integ.after_force_rotation(rot2, T(kDt));
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report(0, (long long)n, a.steps, sec);

@@ -14,6 +14,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <tuple>
+#include <limits>
+#include <map>
+#include <utility>
 #include <vector>
 
 namespace user {
@@ -53,8 +57,83 @@ struct SemiImplicitEuler {
   }
 };
 
+/// A linear spring-dashpot contact law with Coulomb friction (Cundall &
+/// Strack 1979) and constants of its own, not the materials':
+/// Fn = kn dn - cn v_n (not clipped: the pair is an exact damped
+/// oscillator while it touches), an incremental tangential spring kt with
+/// its dashpot, capped at mu |Fn|. `by_group` gives a pair of
+/// Material::group its own constants; walls take the wall's friction.
+template <class T>
+struct LinearSpringDashpot {
+  using scalar_type = T;
+  using vec_type = Eigen::Matrix<T, 3, 1>;
+  static constexpr bool enabled = true;
+  struct Pair {
+    T kn = T(0), cn = T(0), kt = T(0), ct = T(0), mu = T(0);  // [N/m], [N s/m], [N/m], [N s/m], [-]
+  };
+  using pair_type = Pair;
+
+  Pair base;                                    ///< every pair without its own entry
+  std::map<std::pair<int, int>, Pair> by_group;  ///< (smaller group, larger group) -> constants
+
+  Pair pair(const pdem::Material& a, const pdem::Material& b) const {
+    const auto it = by_group.find({std::min(a.group, b.group), std::max(a.group, b.group)});
+    return it == by_group.end() ? base : it->second;
+  }
+  Pair wall(const pdem::Material& a, double friction) const {
+    Pair p = pair(a, a);
+    p.mu = T(friction);
+    return p;
+  }
+  vec_type force(const Pair& p, T, T, T dn, const vec_type& n, const vec_type& vrel, T dt, vec_type& ft) const {
+    const T vn = vrel.dot(n);
+    const T Fn = p.kn * dn - p.cn * vn;
+    const vec_type vt = vrel - vn * n;
+    ft -= ft.dot(n) * n;  // into the current tangent plane
+    ft -= p.kt * dt * vt;
+    vec_type Ft = ft - p.ct * vt;
+    const T lim = p.mu * std::abs(Fn);
+    if (Ft.norm() > lim) {
+      Ft *= lim / Ft.norm();
+      ft = Ft;
+    }
+    return Fn * n + Ft;
+  }
+  /// For the energy account: spring energies and the dashpots' powers.
+  pdem::ContactTerms energy_terms(const Pair& p, T, T dn, const vec_type& n, const vec_type& vrel,
+                                  const vec_type& F, const vec_type& ft) const {
+    pdem::ContactTerms c;
+    const double vn = double(vrel.dot(n)), Fn = double(F.dot(n)), kdn = double(p.kn) * double(dn);
+    c.normal = 0.5 * kdn * double(dn);
+    if (p.kt > T(0)) c.tangential = double(ft.squaredNorm()) / (2.0 * double(p.kt));
+    c.p_normal = -(Fn - kdn) * vn;
+    const vec_type vt = vrel - vrel.dot(n) * n, Ft = F - F.dot(n) * n;
+    c.p_tangential_work = -double(Ft.dot(vt));
+    if (double(Ft.norm()) >= double(p.mu) * std::abs(Fn) * (1.0 - 1e-5)) c.p_slide = -double(Ft.dot(vt));
+    else c.p_tangential = -double((Ft - ft).dot(vt));
+    return c;
+  }
+  double normal_stiffness(const Pair& p, double, double) const { return double(p.kn); }
+  double tangential_stiffness(const Pair& p, double, double) const { return double(p.kt); }
+  double damping_ratio(const Pair& p, double ms) const { return double(p.cn) / (2.0 * std::sqrt(double(p.kn) * ms)); }
+  double rayleigh_dt(const pdem::Material&, double) const { return std::numeric_limits<double>::infinity(); }
+};
+
+/// Velocity Verlet whose rotation hooks leave the free nodes unturned: a
+/// user's own rotation update (here none at all).
+struct NoSpinVerlet : pdem::VelocityVerlet {
+  static constexpr const char* name = "velocity-verlet-no-spin";
+  template <class T>
+  void before_force_rotation(pdem::FreeRotations<T>&, T) const {}
+  template <class T>
+  void after_force_rotation(pdem::FreeRotations<T>&, T) const {}
+};
+
 }  // namespace user
 
+static_assert(pdem::ContactLaw<user::LinearSpringDashpot<double>>);
+static_assert(pdem::EnabledContactLaw<user::LinearSpringDashpot<float>>);
+static_assert(pdem::Integrator<user::NoSpinVerlet, pdem::NodeState<double>>);
 static_assert(pdem::BondLaw<user::LinearElastic<double>>);
 static_assert(pdem::BondLaw<user::LinearElastic<float>>);
 static_assert(pdem::Integrator<user::SemiImplicitEuler, pdem::NodeState<double>>);
@@ -147,4 +226,113 @@ TEST_CASE("a user's integrator: semi-implicit Euler keeps an oscillating bar's e
   CHECK(e1 / e2 == doctest::Approx(2.0).epsilon(0.3));  // first order
   CHECK(v1 / v2 == doctest::Approx(4.0).epsilon(0.3));  // second order
   CHECK(v1 < e1);
+}
+
+namespace {
+
+// Two free spheres of group ga and gb on the x axis, 1.2 h apart, closing
+// at relative speed 2 v, with a spring-dashpot law; returns the
+// restitution (rebound over impact speed) and the contact duration [s].
+std::pair<double, double> head_on(const user::LinearSpringDashpot<double>& law, int ga, int gb) {
+  using S = pdem::Solver<pdem::Pmb<double>, user::LinearSpringDashpot<double>>;
+  pdem::Material ma, mb;
+  ma.group = ga;
+  mb.group = gb;
+  pdem::Scene scene(h);
+  scene.add_sphere(Vec3d::Zero(), 0.5 * h, ma, "a");
+  scene.add_sphere(Vec3d(1.2 * h, 0, 0), 0.5 * h, mb, "b");
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  S s(scene, pdem::Pmb<double>::from_material(E, 1e9, pdem::Horizon(h)), law, cfg);
+  CHECK(&s.contact_law() != &law);  // the solver keeps its own copy
+  s.set_time_step(0.02 * s.stable_dt());
+  const double v = 0.05;
+  s.state().v.set(0, Vec3d(v, 0, 0));
+  s.state().v.set(1, Vec3d(-v, 0, 0));
+  double t_on = -1.0, t_off = -1.0;
+  for (int k = 0; k < 200000 && t_off < 0.0; ++k) {
+    s.step();
+    const bool touching = s.num_contacts() > 0;
+    if (touching && t_on < 0.0) t_on = s.time();
+    if (!touching && t_on >= 0.0) t_off = s.time();
+  }
+  REQUIRE(t_off > 0.0);
+  const double vr = s.state().v.get(1).x() - s.state().v.get(0).x();
+  return {vr / (2 * v), t_off - t_on};
+}
+
+}  // namespace
+
+TEST_CASE("a user's contact law: a linear spring-dashpot with its own kn, cn, mu rebounds with the damped "
+          "oscillator's restitution, per pair of material groups") {
+  const pdem::test::ThreadCount one(1);
+  // Sphere mass rho 4/3 pi R^3, effective mass m / 2.
+  const double m = pdem::Material{}.rho * 4.0 / 3.0 * 3.14159265358979 * std::pow(0.5 * h, 3), ms = 0.5 * m;
+  user::LinearSpringDashpot<double> law;
+  auto constants = [&](double kn, double zeta) {
+    user::LinearSpringDashpot<double>::Pair p;
+    p.kn = kn;
+    p.cn = 2.0 * zeta * std::sqrt(kn * ms);
+    p.kt = 2.0 / 7.0 * kn;
+    p.ct = 0.0;
+    p.mu = 0.5;
+    return p;
+  };
+  law.base = constants(1.0e3, 0.1);
+  law.by_group[{0, 1}] = constants(4.0e3, 0.3);
+  // Damped oscillator: e = exp(-zeta pi / sqrt(1 - zeta^2)), duration pi / omega_d.
+  auto expected = [&](double kn, double zeta) {
+    const double wd = std::sqrt(kn / ms) * std::sqrt(1 - zeta * zeta);
+    return std::pair<double, double>{std::exp(-zeta * 3.14159265358979 / std::sqrt(1 - zeta * zeta)),
+                                     3.14159265358979 / wd};
+  };
+  for (auto [ga, gb, kn, zeta] : {std::tuple{0, 0, 1.0e3, 0.1}, std::tuple{0, 1, 4.0e3, 0.3}}) {
+    CAPTURE(gb);
+    const auto [e, tc] = head_on(law, ga, gb);
+    const auto [e0, tc0] = expected(kn, zeta);
+    MESSAGE("groups " << ga << "-" << gb << ": restitution " << e << " (oscillator " << e0 << "), contact " << tc
+                      << " s (" << tc0 << " s)");
+    CHECK(e == doctest::Approx(e0).epsilon(0.01));
+    CHECK(tc == doctest::Approx(tc0).epsilon(0.03));
+  }
+}
+
+TEST_CASE("a user's rotation update: a sphere sliding on a frictional wall rolls away at 5/7 of its speed, or "
+          "slides to rest when the integrator does not turn it") {
+  const pdem::test::ThreadCount one(1);
+  // Angular momentum about the contact line is conserved (gravity and the
+  // normal force pass through the centre): m v R + I omega = m v0 R with
+  // I = 2/5 m R^2 gives v = 5/7 v0 once it rolls. Without rotation,
+  // friction mu m g stops it.
+  auto run = [&]<class Integ>(Integ integ) {
+    using S = pdem::Solver<pdem::Pmb<double>, pdem::HertzMindlin<double>, pdem::CellListSearch, Integ>;
+    pdem::Material m;
+    m.friction = 0.5;
+    pdem::Scene scene(h);
+    scene.add_sphere(Vec3d(0, 0, 0.5 * h), 0.5 * h, m, "ball");
+    pdem::SolverConfig cfg;
+    cfg.quiet = true;
+    cfg.gravity = Vec3d(0, 0, -9.81);
+    S s(scene, pdem::Pmb<double>::from_material(E, 1e9, pdem::Horizon(h)), pdem::HertzMindlin<double>{}, cfg, {},
+        integ);
+    s.add_wall(pdem::Wall{.point = Vec3d::Zero(), .normal = Vec3d::UnitZ(), .friction = 0.5});
+    const double v0 = 0.05;
+    s.state().v.set(0, Vec3d(v0, 0, 0));
+    const double t_end = 2.0 * v0 / (0.5 * 9.81);  // twice the time to stop without rotation
+    double vsum = 0.0;
+    long long nsum = 0;
+    while (s.time() < t_end) {
+      s.step();
+      if (s.time() > 0.75 * t_end) {
+        vsum += s.state().v.get(0).x();
+        ++nsum;
+      }
+    }
+    return vsum / double(nsum) / v0;
+  };
+  const double rolled = run(pdem::VelocityVerlet{}), slid = run(user::NoSpinVerlet{});
+  MESSAGE("final speed / v0: turned by Velocity Verlet " << rolled << " (5/7 = " << 5.0 / 7.0 << "), not turned "
+                                                          << slid);
+  CHECK(rolled == doctest::Approx(5.0 / 7.0).epsilon(0.02));
+  CHECK(std::abs(slid) < 0.02);
 }

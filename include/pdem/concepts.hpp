@@ -53,6 +53,21 @@ concept NeighborSearch = requires(const S& s, const PointSet& p, double delta) {
 /// advances positions (and whatever velocities it needs) before the forces are
 /// evaluated; `i.after_force(state, dt)` completes the step with the new forces.
 /// `I::name` names it in outputs.
+///
+/// Optional members, each used when present (pdem::Solver checks with
+/// `requires`, so an integrator without them costs nothing):
+/// - `i.before_force_rotation(rot, dt)`, `i.after_force_rotation(rot, dt)`:
+///   the free DEM nodes' rotations (pdem::FreeRotations: angular velocity,
+///   contact torque, moment of inertia), called just before before_force()
+///   and just after after_force() by a solver with contact. Without them
+///   the nodes turn by Velocity Verlet's half kicks omega += dt/2 tau / I;
+/// - `i.prepare(solver)`: called once by the solver's constructor, for an
+///   integrator that needs the model (AdaptiveDynamicRelaxation's stiffness);
+/// - `i.save(out)`, `i.load(in)`: its own state in checkpoints (io/checkpoint.hpp);
+/// - `static constexpr bool unconditionally_stable = true`: the solver then
+///   does not hold `dt` to the explicit stable limit;
+/// - `i.kick_dissipation(state, h)` [J]: the energy a kick of length h takes
+///   out (damping), for the energy account (LocalDampingVerlet).
 template <class I, class S>
 concept Integrator = requires(I& i, S& state, typename S::scalar_type dt) {
   { i.before_force(state, dt) };
@@ -63,31 +78,46 @@ concept Integrator = requires(I& i, S& state, typename S::scalar_type dt) {
 /// An enabled contact law: the pointwise force of one contact of two node
 /// spheres, or of a node sphere and a rigid wall (docs/model.md 3). The solver
 /// owns the detection, the per-contact history and the loops; the law only
-/// says what one contact does. Required:
+/// says what one contact does. It is an object with its own parameters: the
+/// solver keeps a copy of the one it is given (`Solver(scene, bond_law,
+/// contact_law, cfg)`; default-constructed otherwise) and asks it, once at
+/// set-up, for the constants of every kind of contact. Required:
 /// - `C::scalar_type` (float or double), `C::vec_type` (3-vector of it) and
 ///   `C::pair_type`, the constants of one kind of contact;
-/// - `C::pair(mat_i, mat_j)` and `C::wall(mat_i, friction)`: those constants
-///   from two bodies' pdem::Material, or a material and a wall's Coulomb
-///   coefficient [-];
+/// - `law.pair(mat_i, mat_j)` and `law.wall(mat_i, friction)`: those constants
+///   for two bodies' pdem::Material, or a material and a wall's Coulomb
+///   coefficient [-]. A law may take them from the materials (HertzMindlin)
+///   or from its own parameters, per pair of `Material::group` where it
+///   needs a table (tests/concepts_test.cpp, LinearSpringDashpot);
 /// - `law.force(pair, R*, m*, dn, n, v_rel, dt, ft)`: the force [N] on the
 ///   node the unit normal n points to, from the effective radius [m] and
 ///   mass [kg], the overlap [m], the relative velocity of the contact point
 ///   [m/s] and the step [s], updating the contact's tangential history ft [N];
-/// - `C::normal_stiffness(pair, R*, dn)`, `C::tangential_stiffness(pair, R*, dn)`
-///   [N/m] and `C::damping_ratio(pair)` [-] of a contact at overlap dn, and
-///   `C::rayleigh_dt(mat, R)` [s]: what the solver's stable-step estimate needs.
+/// - `law.normal_stiffness(pair, R*, dn)`, `law.tangential_stiffness(pair, R*, dn)`
+///   [N/m] and `law.damping_ratio(pair, m*)` [-] of a contact at overlap dn
+///   between bodies of effective mass m*, and `law.rayleigh_dt(mat, R)` [s]
+///   (infinity where the law has no surface-wave limit): what the solver's
+///   stable-step estimate needs.
+/// Optional: a static `C::force_xyz(pair, R*, m*, dn, nx, ny, nz, vx, vy, vz,
+/// dt, fx, fy, fz, Fx, Fy, Fz)`, force() on components, which the pair loop
+/// then uses instead (no Eigen temporaries; HertzMindlin has one); and
+/// `law.energy_terms(pair, R*, dn, n, v_rel, F, ft)` -> pdem::ContactTerms
+/// (contact/contact_terms.hpp), the energy a contact stores and the power it
+/// dissipates, for the energy account (without it, contact energy ends up
+/// in the account's residual).
 template <class C>
 concept EnabledContactLaw =
+    std::copy_constructible<C> &&
     requires(const C& law, const typename C::pair_type& p, typename C::scalar_type x,
              const typename C::vec_type& v, typename C::vec_type& ft, const Material& m, double d) {
       requires std::floating_point<typename C::scalar_type>;
-      { C::pair(m, m) } -> std::same_as<typename C::pair_type>;
-      { C::wall(m, d) } -> std::same_as<typename C::pair_type>;
+      { law.pair(m, m) } -> std::same_as<typename C::pair_type>;
+      { law.wall(m, d) } -> std::same_as<typename C::pair_type>;
       { law.force(p, x, x, x, v, v, x, ft) } -> std::same_as<typename C::vec_type>;
-      { C::normal_stiffness(p, d, d) } -> std::convertible_to<double>;
-      { C::tangential_stiffness(p, d, d) } -> std::convertible_to<double>;
-      { C::damping_ratio(p) } -> std::convertible_to<double>;
-      { C::rayleigh_dt(m, d) } -> std::convertible_to<double>;
+      { law.normal_stiffness(p, d, d) } -> std::convertible_to<double>;
+      { law.tangential_stiffness(p, d, d) } -> std::convertible_to<double>;
+      { law.damping_ratio(p, d) } -> std::convertible_to<double>;
+      { law.rayleigh_dt(m, d) } -> std::convertible_to<double>;
     };
 
 /// A contact policy of the solver: `C::enabled` is a constant bool; when it

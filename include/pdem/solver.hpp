@@ -100,16 +100,32 @@ public:
                 "pdem::Solver: the contact law's scalar type must be the bond law's (e.g. "
                 "Solver<BilinearSoftening<double>, HertzMindlin<double>>)");
 
-  /// One law for every body.
+  /// One bond law for every body; a default-constructed contact law.
   Solver(const Scene& scene, const Law& law, const SolverConfig& cfg = {}, Search search = {}, Integ integ = {})
-      : Solver(scene, std::vector<Law>(scene.bodies().size(), law), cfg, std::move(search), std::move(integ)) {}
+      : Solver(scene, std::vector<Law>(scene.bodies().size(), law), Contact{}, cfg, std::move(search),
+               std::move(integ)) {}
 
-  /// One law per body (`laws[b]` for body id b).
+  /// One bond law per body (`laws[b]` for body id b); a default-constructed
+  /// contact law.
   Solver(const Scene& scene, std::vector<Law> laws, const SolverConfig& cfg = {}, Search search = {},
          Integ integ = {})
+      : Solver(scene, std::move(laws), Contact{}, cfg, std::move(search), std::move(integ)) {}
+
+  /// One bond law for every body and the contact law `contact` (an object
+  /// with its own parameters, concepts.hpp: EnabledContactLaw), which the
+  /// solver keeps a copy of.
+  Solver(const Scene& scene, const Law& law, const Contact& contact, const SolverConfig& cfg = {},
+         Search search = {}, Integ integ = {})
+      : Solver(scene, std::vector<Law>(scene.bodies().size(), law), contact, cfg, std::move(search),
+               std::move(integ)) {}
+
+  /// One bond law per body (`laws[b]` for body id b) and the contact law
+  /// `contact`.
+  Solver(const Scene& scene, std::vector<Law> laws, const Contact& contact, const SolverConfig& cfg = {},
+         Search search = {}, Integ integ = {})
       : m_cfg(cfg), m_bodies(scene.bodies()), m_laws(std::move(laws)), m_search(std::move(search)),
         m_integ(std::move(integ)), m_h(scene.h()),
-        m_horizon(scene.h(), cfg.m_ratio, cfg.partial_volume) {
+        m_horizon(scene.h(), cfg.m_ratio, cfg.partial_volume), m_contact(contact) {
     detail::require(scene.num_nodes() > 0, "Scene.num_nodes()", 0, "the scene is empty: add a body first");
     detail::require(m_laws.size() == m_bodies.size(), "laws.size()", m_laws.size(),
                     "need one bond law per body");
@@ -130,7 +146,8 @@ public:
                     "must be >= 0 (0 = automatic)");
     init_state(scene);
     if constexpr (Contact::enabled)
-      m_contact.init(m_state, m_bodies, m_h, m_horizon.interior_bonds(), m_cfg.contact);
+      m_contact.init(m_state, m_bodies, m_h, m_horizon.interior_bonds(), m_cfg.contact, scene.radius());
+    m_radius = scene.radius();
     build_bonds(scene);
     set_time_step(cfg.dt);
     // Optional integrator capability: integrators that need the model (e.g.
@@ -145,8 +162,12 @@ public:
     const bool refreshed = m_forces_stale;
     if (m_forces_stale) compute_forces();
     if (m_cfg.energy_account) m_energy.begin_step(*this, refreshed);
-    // Free nodes rotate with the same kick-drift-kick as the translation.
-    if constexpr (Contact::enabled) m_contact.kick_rotation(m_state, m_intact, T(0.5 * m_dt));
+    // The integrator turns the free nodes (its rotation hooks, or Velocity
+    // Verlet's half kicks), around the drift as the translation.
+    if constexpr (Contact::enabled) {
+      FreeRotations<T> rot = m_contact.rotations(m_state, m_intact);
+      detail::rotate_before_force(m_integ, rot, T(m_dt));
+    }
     m_integ.before_force(m_state, T(m_dt));
     if constexpr (Contact::enabled) {
       m_contact.advance_walls(m_time + m_dt, m_dt);
@@ -156,7 +177,10 @@ public:
     if constexpr (Contact::enabled) m_contact.set_history_dt(0.0);
     if (m_cfg.energy_account) m_energy.after_force(std::as_const(*this));
     m_integ.after_force(m_state, T(m_dt));
-    if constexpr (Contact::enabled) m_contact.kick_rotation(m_state, m_intact, T(0.5 * m_dt));
+    if constexpr (Contact::enabled) {
+      FreeRotations<T> rot = m_contact.rotations(m_state, m_intact);
+      detail::rotate_after_force(m_integ, rot, T(m_dt));
+    }
     ++m_step;
     m_time += m_dt;
     watchdog();
@@ -448,6 +472,17 @@ public:
   // explicit instantiation of a NoContact solver compiles, and calling one
   // without contact stops at a readable static_assert.
 
+  /// Contact radius of each node [m]: h/2 for lattice nodes, a DEM
+  /// sphere's own (Scene::add_sphere).
+  const std::vector<double>& radius() const noexcept { return m_radius; }
+
+  /// The contact law the solver evaluates (a copy of the one it was given).
+  template <class C = Contact>
+  const C& contact_law() const {
+    static_assert(detail::contact_enabled<C, Contact>(), "pdem::Solver::contact_law: the solver has no contact law");
+    return m_contact.law();
+  }
+
   /// Adds a rigid wall (docs/model.md 3); throws pdem::InvalidArgument naming a
   /// bad field (zero normal: "Wall.normal"). @return the wall id (0, 1, ...)
   template <class C = Contact>
@@ -681,9 +716,9 @@ private:
   void init_state(const Scene& scene) {
     const std::size_t n = scene.num_nodes();
     m_state.resize(n);
-    const double V = scene.node_volume();
     for (std::size_t i = 0; i < n; ++i) {
       const int b = scene.body_of()[i];
+      const double V = scene.volume()[i];
       m_state.X.set(i, scene.position(i));
       m_state.volume[i] = T(V);
       m_state.mass[i] = T(V * m_bodies[std::size_t(b)].material.rho);
@@ -1204,6 +1239,7 @@ private:
   bool m_forces_stale = true;
   detail::EnergyLedger m_energy;
   // Contact stage state; an empty member (no storage) for NoContact.
+  std::vector<double> m_radius;  // contact radius per node [m]
   [[no_unique_address]] std::conditional_t<Contact::enabled, detail::ContactEngine<T, Contact>,
                                            detail::NoContactState> m_contact;
 };

@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 // [bond-law]
@@ -71,6 +72,33 @@ struct Ring {
 static_assert(pdem::Shape<Ring>);
 // [shape]
 
+// [contact-law]
+/// A linear spring-dashpot contact law with constants of its own (not the
+/// materials'): Fn = kn dn - cn v_n along the normal, frictionless.
+template <class T>
+struct SpringDashpot {
+  using scalar_type = T;
+  using vec_type = Eigen::Matrix<T, 3, 1>;
+  static constexpr bool enabled = true;
+  struct Pair {
+    T kn, cn;  ///< stiffness [N/m], dashpot [N s/m]
+  };
+  using pair_type = Pair;
+  T kn = T(1e3), cn = T(0);
+
+  Pair pair(const pdem::Material&, const pdem::Material&) const { return {kn, cn}; }
+  Pair wall(const pdem::Material&, double) const { return {kn, cn}; }
+  vec_type force(const Pair& p, T, T, T dn, const vec_type& n, const vec_type& vrel, T, vec_type&) const {
+    return (p.kn * dn - p.cn * vrel.dot(n)) * n;
+  }
+  double normal_stiffness(const Pair& p, double, double) const { return double(p.kn); }
+  double tangential_stiffness(const Pair&, double, double) const { return 0.0; }
+  double damping_ratio(const Pair& p, double ms) const { return double(p.cn) / (2 * std::sqrt(double(p.kn) * ms)); }
+  double rayleigh_dt(const pdem::Material&, double) const { return std::numeric_limits<double>::infinity(); }
+};
+static_assert(pdem::ContactLaw<SpringDashpot<double>>);
+// [contact-law]
+
 TEST_CASE("extending: a user's ring holds its analytic volume within 5 % on a lattice centred by lattice_centred") {
   const double h = 0.002;
   const Ring ring{{0, 0, 0}, 0.01, 0.02, 0.01};
@@ -99,4 +127,30 @@ TEST_CASE("extending: a bar with the user's law and integrator vibrates freely w
   CHECK(std::isfinite(e_max));
   CHECK(e_max < 1.25 * e0);  // first order: an O(dt) energy error, bounded (symplectic), no drift
   CHECK(s.diagnostics().broken_bonds == 0);
+}
+
+TEST_CASE("extending: two spheres with the user's spring-dashpot exchange their velocities in pi sqrt(m* / kn)") {
+// [contact-solver]
+  const double h = 1e-3;
+  pdem::Scene scene(h);
+  scene.add_sphere({0, 0, 0}, 0.5e-3, pdem::Material{}, "left");   // DEM spheres: radius 0.5 mm
+  scene.add_sphere({1.2e-3, 0, 0}, 0.5e-3, pdem::Material{}, "right");
+  const SpringDashpot<double> contact{.kn = 1e3, .cn = 0};
+  pdem::Solver<pdem::Pmb<double>, SpringDashpot<double>> s(
+      scene, pdem::Pmb<double>::from_material(4.5e6, 1.0, pdem::Horizon(h)), contact);
+// [contact-solver]
+  const double v = 0.05, m = s.state().mass[0], ms = 0.5 * m;
+  s.set_time_step(0.05 * s.stable_dt());
+  s.state().v.set(0, {v, 0, 0});
+  s.state().v.set(1, {-v, 0, 0});
+  double t_on = -1, t_off = -1;
+  while (t_off < 0 && s.step_count() < 100000) {
+    s.step();
+    if (s.num_contacts() > 0 && t_on < 0) t_on = s.time();
+    if (s.num_contacts() == 0 && t_on >= 0) t_off = s.time();
+  }
+  CHECK(m == doctest::Approx(1900.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(0.5e-3, 3)));
+  CHECK(s.state().v.x[0] == doctest::Approx(-v).epsilon(1e-3));  // equal masses, elastic: exchanged
+  CHECK(s.state().v.x[1] == doctest::Approx(v).epsilon(1e-3));
+  CHECK(t_off - t_on == doctest::Approx(std::numbers::pi * std::sqrt(ms / 1e3)).epsilon(0.03));
 }

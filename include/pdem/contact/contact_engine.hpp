@@ -4,16 +4,19 @@
 /// history that survives every rebuild, rigid walls, free-node rotation.
 
 #include <pdem/concepts.hpp>
+#include <pdem/contact/no_contact.hpp>
 #include <pdem/contact/wall.hpp>
 #include <pdem/detail/dispatch.hpp>
 #include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
+#include <pdem/integrate/rotation.hpp>
 #include <pdem/scene/scene.hpp>
 #include <pdem/search/families.hpp>
 #include <pdem/types.hpp>
 
 #include <algorithm>
+#include <tuple>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -111,7 +114,10 @@ namespace detail {
 /// a loaded machine.
 
 /// What the solver stores for NoContact: nothing.
-struct NoContactState {};
+struct NoContactState {
+  NoContactState() = default;
+  explicit NoContactState(const NoContact&) {}
+};
 static_assert(std::is_empty_v<NoContactState>);
 
 /// The solver's contact accessors: C (their template argument, defaulted
@@ -141,14 +147,31 @@ public:
   using vec = Eigen::Matrix<T, 3, 1>;
   using pair_type = typename Law::pair_type;
 
+  /// An engine evaluating contacts with (a copy of) `law`.
+  explicit ContactEngine(const Law& law) : m_law(law) {}
+
   /// Sets up material tables, the stable-step limits and the node arrays.
+  /// `radius` [m] is each node's contact radius (h/2 on the lattice).
   void init(const NodeState<T>& s, const std::vector<Body>& bodies, double h, int interior_bonds,
-            const ContactConfig& cfg) {
+            const ContactConfig& cfg, const std::vector<double>& radius) {
     cfg.validate();
     init_loads();
     m_cfg = cfg;
     m_h = h;
     m_R = 0.5 * h;
+    detail::require(radius.size() == s.size(), "contact radii", radius.size(), "need one per node");
+    m_radd = radius;
+    m_rad.resize(radius.size());
+    m_r2.resize(radius.size());
+    m_rmax = m_R;
+    m_uniform = true;
+    for (std::size_t i = 0; i < radius.size(); ++i) {
+      detail::require(std::isfinite(radius[i]) && radius[i] > 0.0, "contact radius", radius[i], "must be > 0");
+      m_rad[i] = T(radius[i]);
+      m_r2[i] = T(radius[i] * radius[i]);
+      m_rmax = std::max(m_rmax, radius[i]);
+      m_uniform = m_uniform && radius[i] == m_R;
+    }
     m_interior = interior_bonds;
     const std::size_t n = s.size();
     // Bodies with equal contact materials share one class: the pair table is
@@ -166,7 +189,7 @@ public:
     const std::size_t U = m_mats.size();
     m_pairs.resize(U * U);
     for (std::size_t a = 0; a < U; ++a)
-      for (std::size_t b = 0; b < U; ++b) m_pairs[a * U + b] = Law::pair(m_mats[a], m_mats[b]);
+      for (std::size_t b = 0; b < U; ++b) m_pairs[a * U + b] = m_law.pair(m_mats[a], m_mats[b]);
     m_class.resize(n);
     for (std::size_t i = 0; i < n; ++i) m_class[i] = m_body_class[std::size_t(s.body[i])];
     m_fc.resize(n);
@@ -178,7 +201,7 @@ public:
     m_upd.assign(n, 0);
     m_fast.clear();
     m_slot.assign(n, -1);
-    stable_limits();
+    stable_limits(s);
     m_built = false;
   }
 
@@ -195,7 +218,7 @@ public:
     }
     const std::size_t U = m_mats.size();
     d.pairs.resize(U);
-    for (std::size_t c = 0; c < U; ++c) d.pairs[c] = Law::wall(m_mats[c], w.friction);
+    for (std::size_t c = 0; c < U; ++c) d.pairs[c] = m_law.wall(m_mats[c], w.friction);
     if (d.wall.name.empty()) d.wall.name = "wall" + std::to_string(m_walls.size());
     m_walls.push_back(std::move(d));
     m_built = false;  // the new wall needs its candidate list
@@ -251,8 +274,8 @@ public:
       case Rebuild::full: rebuild(s, fam, intact); break;
     }
     const std::size_t np = m_pi.size();
-    const T R = T(m_R), d2max = T(4) * R * R, dt = m_hist_dt;
-    const Law law{};
+    const T R = T(m_R), dt = m_hist_dt;
+    const Law& law = m_law;
     const std::size_t U = m_mats.size();
     const offset_t* off = fam.offsets.data();
     const index_t* ni = intact.data();
@@ -274,7 +297,10 @@ public:
     const T *Xx = s.X.x.data(), *Xy = s.X.y.data(), *Xz = s.X.z.data();
     const T *ux = s.u.x.data(), *uy = s.u.y.data(), *uz = s.u.z.data();
     const LaneSource src{s.v.x.data(), s.v.y.data(), s.v.z.data(), m_omega.x.data(), m_omega.y.data(),
-                         m_omega.z.data(), s.mass.data(), m_pft.x.data(), m_pft.y.data(), m_pft.z.data()};
+                         m_omega.z.data(), s.mass.data(), m_pft.x.data(), m_pft.y.data(), m_pft.z.data(),
+                         m_rad.data()};
+    const bool uniform = m_uniform;
+    const T* rad = m_rad.data();
     const index_t* pj = m_pj.data();
     const int* cls = m_class.data();
     const std::uint8_t* pbond = m_pbond.data();
@@ -289,17 +315,22 @@ public:
     {
       Lanes L;
       int n = 0;  // queued lanes (a local: no store-load chain through L)
+      // Equal spheres (every lattice scene) or spheres of their own radii.
+      auto lanes = [&](bool g) {
+        if (uniform) eval_lanes<false>(L, n, src, law, R, dt, g);
+        else eval_lanes<true>(L, n, src, law, R, dt, g);
+      };
       auto eval = [&] {
-        if (!trial) return eval_lanes(L, n, src, law, R, dt, use_gather);
+        if (!trial) return lanes(use_gather);
         const bool g = (trials++ & 1) == 0;
         // A batch takes 0.1-1 us; a longer one was preempted: not counted.
-        const double t = std::min(1e-5, detail::seconds([&] { eval_lanes(L, n, src, law, R, dt, g); }));
+        const double t = std::min(1e-5, detail::seconds([&] { lanes(g); }));
         (g ? t_gather : t_scalar) += t;
       };
 #pragma omp for schedule(static) nowait
       for (std::size_t a = 0; a < nc; ++a) {
         const std::size_t i = std::size_t(m_cand[a]);
-        const T xi = Xx[i], yi = Xy[i], zi = Xz[i], uxi = ux[i], uyi = uy[i], uzi = uz[i];
+        const T xi = Xx[i], yi = Xy[i], zi = Xz[i], uxi = ux[i], uyi = uy[i], uzi = uz[i], ri = rad[i];
         const pair_type* pt = m_pairs.data() + std::size_t(cls[i]) * U;
         const std::size_t p1 = std::size_t(m_poff[a + 1]);
         for (std::size_t p = std::size_t(m_poff[a]); p < p1; ++p) {
@@ -307,8 +338,11 @@ public:
           const T dx = (xi - Xx[j]) + (uxi - ux[j]), dy = (yi - Xy[j]) + (uyi - uy[j]),
                   dz = (zi - Xz[j]) + (uzi - uz[j]);
           const T r2 = dx * dx + dy * dy + dz * dz;
+          // Spheres of their own radii touch within r_i + r_j.
+          // (Equal spheres: (R + R)^2 = 4 R R exactly, the same bits as d2max.)
+          const T D = ri + rad[j], d2 = D * D;
           const bool touch =
-              r2 < d2max && r2 > T(0) && !(pbond[p] && (bonded(m_kij[p], i) || bonded(m_kji[p], j)));
+              r2 < d2 && r2 > T(0) && !(pbond[p] && (bonded(m_kij[p], i) || bonded(m_kji[p], j)));
           if (!touch) {
             if (ptouch[p]) {
               ptouch[p] = 0;
@@ -333,7 +367,7 @@ public:
           ++active;
         }
       }
-      if (n > 0) eval_lanes(L, n, src, law, R, dt, trial || use_gather);
+      if (n > 0) lanes(trial || use_gather);
     }
     if (trial) choose_loads(t_gather, t_scalar, trials);
     for (WallData& w : m_walls) active += eval_wall(s, w, law, dt);
@@ -341,24 +375,14 @@ public:
     gather(s);
   }
 
-  /// Half kick of the angular velocity of free nodes (no intact bond):
-  /// omega += h tau / I with I = 2/5 m R^2; bonded nodes keep omega = 0.
-  void kick_rotation(const NodeState<T>& s, const std::vector<index_t>& intact, T h) {
-    const std::size_t nc = m_cand.size();
-    const T R2 = T(m_R * m_R);
-#pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
-    for (std::size_t a = 0; a < nc; ++a) {
-      const std::size_t i = std::size_t(m_cand[a]);
-      if (intact[i] != 0) {
-        m_omega.x[i] = m_omega.y[i] = m_omega.z[i] = T(0);
-        continue;
-      }
-      const T c = h / (T(0.4) * s.mass[i] * R2);
-      m_omega.x[i] += c * m_tq.x[i];
-      m_omega.y[i] += c * m_tq.y[i];
-      m_omega.z[i] += c * m_tq.z[i];
-    }
+  /// The free nodes' rotations for the integrator's rotation hooks
+  /// (pdem::FreeRotations): the candidates with no intact bond rotate.
+  FreeRotations<T> rotations(const NodeState<T>& s, const std::vector<index_t>& intact) {
+    return FreeRotations<T>{m_omega, m_tq, s.mass, m_cand, intact, m_r2};
   }
+
+  /// The contact law (a copy of the one the solver was given).
+  const Law& law() const noexcept { return m_law; }
 
   /// Forces the next evaluation to rebuild the lists (history is kept).
   void request_rebuild() noexcept { m_built = false; }
@@ -463,7 +487,7 @@ public:
     for (std::size_t i = 0; i < m_omega.size(); ++i) {
       const double w2 = double(m_omega.x[i]) * double(m_omega.x[i]) + double(m_omega.y[i]) * double(m_omega.y[i]) +
                         double(m_omega.z[i]) * double(m_omega.z[i]);
-      e += 0.5 * 0.4 * double(s.mass[i]) * m_R * m_R * w2;
+      e += 0.5 * 0.4 * double(s.mass[i]) * m_radd[i] * m_radd[i] * w2;
     }
     return e;
   }
@@ -505,10 +529,19 @@ public:
         const vec d((s.X.x[i] - s.X.x[j]) + (s.u.x[i] - s.u.x[j]), (s.X.y[i] - s.X.y[j]) + (s.u.y[i] - s.u.y[j]),
                     (s.X.z[i] - s.X.z[j]) + (s.u.z[i] - s.u.z[j]));
         const T r = d.norm();
-        const vec n = d / r, w = get3(m_omega, i) + get3(m_omega, j);
-        const vec vrel = vec(s.v.x[i] - s.v.x[j], s.v.y[i] - s.v.y[j], s.v.z[i] - s.v.z[j]) - R * w.cross(n);
-        v(m_pairs[std::size_t(m_class[i]) * U + std::size_t(m_class[j])], T(0.5) * R, T(2) * R - r, n, vrel,
-          m_pout[p].F, get3(m_pft, p), index_t(i), index_t(j));
+        const vec n = d / r;
+        const vec vij = vec(s.v.x[i] - s.v.x[j], s.v.y[i] - s.v.y[j], s.v.z[i] - s.v.z[j]);
+        const pair_type& pc = m_pairs[std::size_t(m_class[i]) * U + std::size_t(m_class[j])];
+        if (m_uniform) {
+          const vec w = get3(m_omega, i) + get3(m_omega, j);
+          v(pc, T(0.5) * R, T(2) * R - r, n, vec(vij - R * w.cross(n)), m_pout[p].F, get3(m_pft, p), index_t(i),
+            index_t(j));
+        } else {
+          const T ri = m_rad[i], rj = m_rad[j];
+          const vec w = ri * get3(m_omega, i) + rj * get3(m_omega, j);
+          v(pc, ri * rj / (ri + rj), (ri + rj) - r, n, vec(vij - w.cross(n)), m_pout[p].F, get3(m_pft, p),
+            index_t(i), index_t(j));
+        }
       }
       return;
     }
@@ -520,12 +553,12 @@ public:
       }
       const std::size_t i = std::size_t(w.nodes[a]);
       const double gap = (s.X.get(i) + s.u.get(i) - (w.wall.point + w.disp)).dot(w.wall.normal);
-      const T dn = T(m_R - gap);
+      const T dn = T(m_radd[i] - gap), Ri = m_rad[i];
       if (!(dn > T(0))) return;
       const vec nrm = w.wall.normal.template cast<T>();
       const vec vrel = vec(s.v.x[i], s.v.y[i], s.v.z[i]) - w.wall.velocity.template cast<T>() -
-                       R * get3(m_omega, i).cross(nrm);
-      v(w.pairs[std::size_t(m_class[i])], R, dn, nrm, vrel, get3(w.F, a), get3(w.ft, a), index_t(i), index_t(-1));
+                       Ri * get3(m_omega, i).cross(nrm);
+      v(w.pairs[std::size_t(m_class[i])], Ri, dn, nrm, vrel, get3(w.F, a), get3(w.ft, a), index_t(i), index_t(-1));
       return;
     }
   }
@@ -560,7 +593,7 @@ private:
   };
   // What the lanes read by node (i, j) or pair (p) index.
   struct LaneSource {
-    const T *vx, *vy, *vz, *wx, *wy, *wz, *mass, *ftx, *fty, *ftz;
+    const T *vx, *vy, *vz, *wx, *wy, *wz, *mass, *ftx, *fty, *ftz, *rad;
   };
 
   // How eval_lanes loads the nodes' velocities, angular velocities and
@@ -595,6 +628,9 @@ private:
   // and are discarded; one out-of-line body, so no call site is compiled
   // differently), so a pair's result depends neither on its lane nor on the
   // thread count.
+  // Poly: spheres of their own radii r_i, r_j (R* = r_i r_j / (r_i + r_j),
+  // contact points r_i and r_j from the centres); otherwise every radius is R.
+  template <bool Poly>
   PDEM_NOINLINE void eval_lanes(Lanes& L, int n, const LaneSource& S, const Law& law, T R, T dt, bool gather) {
     for (int l = n; l < kLanes; ++l) {
       L.p[l] = L.p[0];
@@ -613,22 +649,36 @@ private:
     // and the pair's tangential history: the same arithmetic whichever way
     // these were loaded.
     auto lane = [&](int l, T vix, T viy, T viz, T vjx, T vjy, T vjz, T wix, T wiy, T wiz, T wjx, T wjy, T wjz, T mi,
-                    T mj, T ftx, T fty, T ftz) PDEM_INLINE_LAMBDA {
+                    T mj, T ftx, T fty, T ftz, T ri, T rj) PDEM_INLINE_LAMBDA {
       const T r = std::sqrt(L.r2[l]);
       const T nx = L.dx[l] / r, ny = L.dy[l] / r, nz = L.dz[l] / r;  // from j to i
-      // v_i - v_j - R (omega_i + omega_j) x n: the contact points' relative velocity.
-      const T wx = wix + wjx, wy = wiy + wjy, wz = wiz + wjz;
-      const T vx = (vix - vjx) - R * (wy * nz - wz * ny), vy = (viy - vjy) - R * (wz * nx - wx * nz),
-              vz = (viz - vjz) - R * (wx * ny - wy * nx);
+      // v_i - v_j - (r_i omega_i + r_j omega_j) x n: the contact points' relative velocity.
+      T vx, vy, vz, Rsl, Dl;
+      if constexpr (Poly) {
+        const T wx = ri * wix + rj * wjx, wy = ri * wiy + rj * wjy, wz = ri * wiz + rj * wjz;
+        vx = (vix - vjx) - (wy * nz - wz * ny);
+        vy = (viy - vjy) - (wz * nx - wx * nz);
+        vz = (viz - vjz) - (wx * ny - wy * nx);
+        Dl = ri + rj;
+        Rsl = ri * rj / Dl;
+      } else {
+        const T wx = wix + wjx, wy = wiy + wjy, wz = wiz + wjz;
+        vx = (vix - vjx) - R * (wy * nz - wz * ny);
+        vy = (viy - vjy) - R * (wz * nx - wx * nz);
+        vz = (viz - vjz) - R * (wx * ny - wy * nx);
+        Dl = D;
+        Rsl = Rs;
+      }
       const T ms = mi * mj / (mi + mj);
       fx[l] = ftx;
       fy[l] = fty;
       fz[l] = ftz;
       if constexpr (requires { Law::force_xyz; }) {
-        Law::force_xyz(*L.pc[l], Rs, ms, D - r, nx, ny, nz, vx, vy, vz, dt, fx[l], fy[l], fz[l], Fx[l], Fy[l], Fz[l]);
+        law.force_xyz(*L.pc[l], Rsl, ms, Dl - r, nx, ny, nz, vx, vy, vz, dt, fx[l], fy[l], fz[l], Fx[l], Fy[l],
+                      Fz[l]);
       } else {
         vec ft(fx[l], fy[l], fz[l]);
-        const vec F = law.force(*L.pc[l], Rs, ms, D - r, vec(nx, ny, nz), vec(vx, vy, vz), dt, ft);
+        const vec F = law.force(*L.pc[l], Rsl, ms, Dl - r, vec(nx, ny, nz), vec(vx, vy, vz), dt, ft);
         fx[l] = ft.x();
         fy[l] = ft.y();
         fz[l] = ft.z();
@@ -647,25 +697,30 @@ private:
       for (int l = 0; l < kLanes; ++l) {
         const std::size_t i = std::size_t(L.i[l]), j = std::size_t(L.j[l]), p = L.p[l];
         lane(l, S.vx[i], S.vy[i], S.vz[i], S.vx[j], S.vy[j], S.vz[j], S.wx[i], S.wy[i], S.wz[i], S.wx[j], S.wy[j],
-             S.wz[j], S.mass[i], S.mass[j], S.ftx[p], S.fty[p], S.ftz[p]);
+             S.wz[j], S.mass[i], S.mass[j], S.ftx[p], S.fty[p], S.ftz[p], Poly ? S.rad[i] : R, Poly ? S.rad[j] : R);
       }
     } else {
       // Scalar loads into lane buffers first (detail::opaque: never a
       // gather), then the same vector arithmetic on contiguous data.
-      T q[17][kLanes];
+      constexpr int nq = Poly ? 19 : 17;
+      T q[nq][kLanes];
       for (int l = 0; l < kLanes; ++l) {
         std::size_t i = std::size_t(L.i[l]), j = std::size_t(L.j[l]), p = L.p[l];
         detail::opaque(i);
         detail::opaque(j);
         detail::opaque(p);
-        const T* src[17] = {S.vx + i, S.vy + i, S.vz + i, S.vx + j, S.vy + j, S.vz + j, S.wx + i, S.wy + i, S.wz + i,
-                            S.wx + j, S.wy + j, S.wz + j, S.mass + i, S.mass + j, S.ftx + p, S.fty + p, S.ftz + p};
-        for (int c = 0; c < 17; ++c) q[c][l] = *src[c];
+        const T* src[19] = {S.vx + i, S.vy + i, S.vz + i, S.vx + j, S.vy + j, S.vz + j, S.wx + i,
+                            S.wy + i, S.wz + i, S.wx + j, S.wy + j, S.wz + j, S.mass + i, S.mass + j,
+                            S.ftx + p, S.fty + p, S.ftz + p, S.rad + i, S.rad + j};
+        for (int c = 0; c < nq; ++c) q[c][l] = *src[c];
       }
 #pragma omp simd
-      for (int l = 0; l < kLanes; ++l)
+      for (int l = 0; l < kLanes; ++l) {
+        T ri = R, rj = R;
+        if constexpr (Poly) ri = q[nq - 2][l], rj = q[nq - 1][l];
         lane(l, q[0][l], q[1][l], q[2][l], q[3][l], q[4][l], q[5][l], q[6][l], q[7][l], q[8][l], q[9][l], q[10][l],
-             q[11][l], q[12][l], q[13][l], q[14][l], q[15][l], q[16][l]);
+             q[11][l], q[12][l], q[13][l], q[14][l], q[15][l], q[16][l], ri, rj);
+      }
     }
     // All lanes: a padded lane rewrites lane 0's pair with lane 0's bits.
     for (int l = 0; l < kLanes; ++l) {
@@ -708,7 +763,8 @@ private:
   }
 
   static bool same(const Material& a, const Material& b) {
-    return a.E == b.E && a.nu == b.nu && a.rho == b.rho && a.restitution == b.restitution && a.friction == b.friction;
+    return a.E == b.E && a.nu == b.nu && a.rho == b.rho && a.restitution == b.restitution &&
+           a.friction == b.friction && a.group == b.group;
   }
   std::size_t check_wall(int id) const {
     detail::require(id >= 0 && std::size_t(id) < m_walls.size(), "wall id", id,
@@ -738,22 +794,39 @@ private:
   // An isolated pair is less stiff (omega^2 = Sn/m*, or 7 St/m with
   // rolling); estimating from it lets a frictional packing run at
   // 2.4 / omega for its spin mode at 0.8 of the estimate (unstable).
-  void stable_limits() {
-    const double V = m_h * m_h * m_h, R = m_R, dn = m_cfg.dt_overlap * R;
+  // Spheres of their own radii: the same bounds for every distinct (class,
+  // radius, mass) of a node against the largest sphere of each class (the
+  // stiffest pair: R* grows with the partner's radius), at the reference
+  // overlap dt_overlap r of the node's own radius r. On a lattice there is
+  // one such node per class and the partner is its equal (R* = R / 2).
+  void stable_limits(const NodeState<T>& s) {
     m_dt_contact = std::numeric_limits<double>::infinity();
     m_dt_rayleigh = std::numeric_limits<double>::infinity();
     const std::size_t U = m_mats.size();
-    for (std::size_t a = 0; a < U; ++a) {
-      const double ma = m_mats[a].rho * V, Ia = 0.4 * ma * R * R;
-      m_dt_rayleigh = std::min(m_dt_rayleigh, double(Law::rayleigh_dt(m_mats[a], R)));
-      const pair_type w = Law::wall(m_mats[a], 0.0);
-      const double Snw = double(Law::normal_stiffness(w, R, dn)), Stw = double(Law::tangential_stiffness(w, R, dn));
+    std::vector<double> rmax_of(U, 0.0);
+    std::vector<std::tuple<int, double, double>> kinds;  // (class, radius, mass)
+    for (std::size_t i = 0; i < m_radd.size(); ++i) {
+      const std::size_t c = std::size_t(m_class[i]);
+      rmax_of[c] = std::max(rmax_of[c], m_radd[i]);
+      // On the lattice the mass in double, rho h^3, not its rounding to T.
+      kinds.emplace_back(int(c), m_radd[i], m_uniform ? m_mats[c].rho * (m_h * m_h * m_h) : double(s.mass[i]));
+    }
+    std::sort(kinds.begin(), kinds.end());
+    kinds.erase(std::unique(kinds.begin(), kinds.end()), kinds.end());
+    for (const auto& [a, R, ma] : kinds) {
+      const double dn = m_cfg.dt_overlap * R, Ia = 0.4 * ma * R * R;
+      const Material& mat = m_mats[std::size_t(a)];
+      m_dt_rayleigh = std::min(m_dt_rayleigh, double(m_law.rayleigh_dt(mat, R)));
+      const pair_type w = m_law.wall(mat, 0.0);
+      const double Snw = double(m_law.normal_stiffness(w, R, dn)), Stw = double(m_law.tangential_stiffness(w, R, dn));
       for (std::size_t b = 0; b < U; ++b) {
-        const pair_type& p = m_pairs[a * U + b];
-        const double Sn = double(Law::normal_stiffness(p, 0.5 * R, dn)), St = double(Law::tangential_stiffness(p, 0.5 * R, dn));
+        if (rmax_of[b] <= 0.0) continue;  // a class without nodes
+        const pair_type& p = m_pairs[std::size_t(a) * U + b];
+        const double Rb = rmax_of[b], Rs = m_uniform ? 0.5 * R : R * Rb / (R + Rb);
+        const double Sn = double(m_law.normal_stiffness(p, Rs, dn)), St = double(m_law.tangential_stiffness(p, Rs, dn));
         const double w2 = std::max({4.0 * Sn / ma, (Snw + 2.0 * Sn) / ma, 4.0 * St / ma, (Stw + 2.0 * St) / ma,
                                     8.0 * St * R * R / Ia, (Stw + 6.0 * St) * R * R / Ia});
-        const double z = std::max(double(Law::damping_ratio(p)), double(Law::damping_ratio(w)));
+        const double z = std::max(double(m_law.damping_ratio(p, 0.5 * ma)), double(m_law.damping_ratio(w, ma)));
         m_dt_contact = std::min(m_dt_contact, 2.0 / std::sqrt(w2) * (std::sqrt(1.0 + z * z) - z));
       }
     }
@@ -909,6 +982,15 @@ private:
     }
   };
 
+  // A pair is listed within r_i + r_j + skin h of each other (h (1 + skin)
+  // for two lattice nodes); the grid's edge holds the largest such reach.
+  double list_cut2(double uniform_cut2, index_t i, index_t j) const {
+    if (m_uniform) return uniform_cut2;
+    const double c = m_radd[std::size_t(i)] + m_radd[std::size_t(j)] + m_cfg.skin * m_h;
+    return c * c;
+  }
+  double grid_edge() const { return m_uniform ? m_h * (1.0 + m_cfg.skin) : 2.0 * m_rmax + m_cfg.skin * m_h; }
+
   std::array<double, 3> x0d(index_t i) const {
     const std::size_t k = std::size_t(i);
     return {double(m_x0.x[k]), double(m_x0.y[k]), double(m_x0.z[k])};
@@ -922,7 +1004,7 @@ private:
     const std::size_t nc = m_cand.size();
     const double cut = m_h * (1.0 + m_cfg.skin), cut2 = cut * cut;
     auto x0 = [&](index_t i) { return x0d(i); };
-    m_grid.build(m_cand, x0, cut, false, nullptr);
+    m_grid.build(m_cand, x0, grid_edge(), false, nullptr);
     for (index_t i : m_fast) m_is_fast[std::size_t(i)] = 0;
     m_fast.clear();
 
@@ -948,7 +1030,7 @@ private:
           if (j <= i) return;
           const auto xj = x0d(j);
           const double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
-          if (dx * dx + dy * dy + dz * dz < cut2) row.push_back(j);
+          if (dx * dx + dy * dy + dz * dz < list_cut2(cut2, i, j)) row.push_back(j);
         });
         std::sort(row.begin(), row.end());
         for (index_t j : row) out.add(s, fam, i, j);
@@ -988,7 +1070,7 @@ private:
     // Nodes whose x0 is not where the main grid has them: their own grid.
     std::sort(m_fast.begin(), m_fast.end());
     auto x0 = [&](index_t i) { return x0d(i); };
-    m_fast_grid.build(m_fast, x0, cut, true, &m_grid);
+    m_fast_grid.build(m_fast, x0, grid_edge(), true, &m_grid);
     // The updated rows: pairs (i, j) with i or j updated, each once.
     std::vector<std::pair<index_t, index_t>> found;
     for (index_t i : upd) {
@@ -997,7 +1079,7 @@ private:
         if (j == i || (m_upd[std::size_t(j)] && j < i)) return;  // an updated pair: from its first node
         const auto xj = x0d(j);
         const double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
-        if (dx * dx + dy * dy + dz * dz < cut2) found.emplace_back(std::min(i, j), std::max(i, j));
+        if (dx * dx + dy * dy + dz * dz < list_cut2(cut2, i, j)) found.emplace_back(std::min(i, j), std::max(i, j));
       };
       m_grid.visit(xi.data(), [&](index_t j) {
         if (!m_is_fast[std::size_t(j)]) take(j);  // a fast node's entry here is stale
@@ -1113,11 +1195,11 @@ private:
   void build_wall(WallData& w, bool full) {
     if (full) w.disp_build = w.disp;
     const Vec3d p = w.wall.point + w.disp_build, nrm = w.wall.normal;
-    const double reach = m_R + m_cfg.skin * m_h;
+    const double skin = m_cfg.skin * m_h;
     std::vector<index_t> nodes;
     for (index_t i : m_cand) {
       const auto x = x0d(i);
-      if ((Vec3d(x[0], x[1], x[2]) - p).dot(nrm) < reach) nodes.push_back(i);
+      if ((Vec3d(x[0], x[1], x[2]) - p).dot(nrm) < m_radd[std::size_t(i)] + skin) nodes.push_back(i);
     }
     Field3<T> ft;
     ft.resize(nodes.size());
@@ -1137,7 +1219,6 @@ private:
     const Vec3d p = w.wall.point + w.disp;
     const vec nrm = w.wall.normal.template cast<T>(), vw = w.wall.velocity.template cast<T>();
     const std::size_t m = w.nodes.size();
-    const T R = T(m_R);
     std::size_t active = 0;
 #pragma omp parallel for if (m > detail::omp_min_items) schedule(static) reduction(+ : active)
     for (std::size_t a = 0; a < m; ++a) {
@@ -1148,7 +1229,7 @@ private:
                                 double(s.X.z[i]) + double(s.u.z[i])) -
                           p)
                              .dot(w.wall.normal);
-      const T dn = T(m_R - gap);
+      const T dn = T(m_radd[i] - gap), R = m_rad[i];
       if (!(dn > T(0))) {
         set3(w.ft, a, vec::Zero());
         set3(w.F, a, vec::Zero());
@@ -1171,7 +1252,6 @@ private:
   // then the contact forces are added to the node forces.
   void gather(NodeState<T>& s) {
     const std::size_t nc = m_cand.size();
-    const T R = T(m_R);
 #pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
     for (std::size_t a = 0; a < nc; ++a) {
       const std::size_t i = std::size_t(m_cand[a]);
@@ -1190,7 +1270,7 @@ private:
         t += m_pout[std::size_t(p)].t;
       }
       set3(m_fc, i, F);
-      set3(m_tq, i, vec(R * t));
+      set3(m_tq, i, vec(m_rad[i] * t));
     }
     for (WallData& w : m_walls) {
       const std::size_t m = w.nodes.size();
@@ -1198,7 +1278,7 @@ private:
       for (std::size_t a = 0; a < m; ++a) {
         const std::size_t i = std::size_t(w.nodes[a]);
         set3(m_fc, i, vec(get3(m_fc, i) + get3(w.F, a)));
-        set3(m_tq, i, vec(get3(m_tq, i) + R * get3(w.tq, a)));
+        set3(m_tq, i, vec(get3(m_tq, i) + m_rad[i] * get3(w.tq, a)));
       }
       Vec3d f = Vec3d::Zero();
       for (std::size_t a = 0; a < m; ++a) f -= get3(w.F, a).template cast<double>();
@@ -1214,7 +1294,14 @@ private:
   }
 
   ContactConfig m_cfg;
+  Law m_law;
   double m_h = 0.0, m_R = 0.0;
+  // Contact radius per node [m] (double and T), its square in T, the
+  // largest; uniform: every radius is m_R (the lattice-only fast path).
+  std::vector<double> m_radd;
+  std::vector<T> m_rad, m_r2;
+  double m_rmax = 0.0;
+  bool m_uniform = true;
   int m_interior = 0;
   std::vector<Material> m_mats;
   std::vector<int> m_body_class;

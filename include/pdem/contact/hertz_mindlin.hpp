@@ -4,6 +4,7 @@
 /// of a node sphere and a rigid wall.
 
 #include <pdem/concepts.hpp>
+#include <pdem/contact/contact_terms.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/scene/material.hpp>
 #include <pdem/types.hpp>
@@ -264,6 +265,14 @@ struct HertzMindlin {
     Fz = Fn * nz + Tz;
   }
 
+  /// Stored energies and dissipated powers of one contact, for the energy
+  /// account: Hertz 2/5 Fe dn, Mindlin |ft|^2 / (2 St), and the dashpots'
+  /// and Coulomb's powers (pdem::hertz_mindlin_terms).
+  ContactTerms energy_terms(const Pair& p, T Rs, T dn, const vec_type& n, const vec_type& vrel, const vec_type& F,
+                            const vec_type& ft) const {
+    return hertz_mindlin_terms<T>(p, Rs, dn, n, vrel, F, ft);
+  }
+
   /// Tangent normal stiffness Sn = 2 E* sqrt(R* dn) [N/m].
   static double normal_stiffness(const Pair& p, double Rs, double dn) {
     return 2.0 * double(p.Estar) * std::sqrt(Rs * dn);
@@ -275,7 +284,8 @@ struct HertzMindlin {
 
   /// Damping ratio of the contact oscillator, zeta = gamma / 2 [-]
   /// (c = gamma sqrt(S m*) against the critical 2 sqrt(S m*)).
-  static double damping_ratio(const Pair& p) { return 0.5 * double(p.gamma); }
+  /// It does not depend on the effective mass [kg], which the concept passes.
+  static double damping_ratio(const Pair& p, double /*ms*/) { return 0.5 * double(p.gamma); }
 
   /// Rayleigh time of a sphere of radius R [m] of material `m`:
   /// pi R sqrt(rho / G) / (0.1631 nu + 0.8766) [s] (Li, Xu & Thornton 2005),

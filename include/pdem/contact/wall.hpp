@@ -11,7 +11,7 @@
 namespace pdem {
 
 /// A rigid infinite plane moving with a prescribed velocity. Nodes touch it
-/// as spheres of radius h/2 (sphere-plane Hertz-Mindlin, R* = R, m* = m,
+/// as spheres of their contact radius (h/2 for lattice nodes; sphere-plane Hertz-Mindlin, R* = R, m* = m,
 /// E* = E/(1 - nu^2) of the node's body); it is added to a solver with
 /// `Solver::add_wall`, which reports its reaction force every step.
 ///

@@ -113,40 +113,6 @@ double break_dissipation(const Law& law, double s0, double s1) {
   }
 }
 
-/// What the energy account reads of one contact [J] and [W].
-struct ContactTerms {
-  double normal = 0.0, tangential = 0.0;                 // stored energies [J]
-  double p_normal = 0.0, p_tangential = 0.0, p_slide = 0.0;  // dissipated power [W]
-  double p_tangential_work = 0.0;  // -Ft . vt: power the relative motion puts into the tangential element [W]
-};
-
-/// Terms of one Hertz-Mindlin contact (HertzMindlin::force_xyz): pair
-/// constants p, R* [m], overlap dn [m], unit normal n, relative velocity
-/// vrel [m/s], the force F it gave [N] and its spring force ft [N].
-template <class T>
-ContactTerms contact_terms(const typename HertzMindlin<T>::Pair& p, T Rs, T dn, const Eigen::Matrix<T, 3, 1>& n,
-                           const Eigen::Matrix<T, 3, 1>& vrel, const Eigen::Matrix<T, 3, 1>& F,
-                           const Eigen::Matrix<T, 3, 1>& ft) {
-  ContactTerms c;
-  const double a = std::sqrt(double(Rs) * double(dn));
-  const double Fe = 4.0 / 3.0 * double(p.Estar) * a * double(dn), St = 8.0 * double(p.Gstar) * a;
-  c.normal = 0.4 * Fe * double(dn);
-  const Vec3d nd = n.template cast<double>(), v = vrel.template cast<double>(), Fd = F.template cast<double>(),
-              fs = ft.template cast<double>();
-  if (St > 0.0) c.tangential = fs.squaredNorm() / (2.0 * St);
-  const double Fn = Fd.dot(nd), vn = v.dot(nd);
-  const Vec3d vt = v - vn * nd, Ft = Fd - Fn * nd;
-  c.p_tangential_work = -Ft.dot(vt);
-  // The force works on the contact points' relative motion at F . vrel:
-  // Fe vn is the Hertz spring's, (Fn - Fe) vn the dashpot's, Ft . vt the
-  // tangential spring's and dashpot's, or Coulomb's while it slides.
-  c.p_normal = -(Fn - Fe) * vn;
-  const double lim = double(p.mu) * Fn;
-  if (Ft.squaredNorm() >= lim * lim * (1.0 - 1e-5)) c.p_slide = -Ft.dot(vt);
-  else c.p_tangential = -(Ft - fs).dot(vt);
-  return c;
-}
-
 /// The running part of the energy account, owned by the solver: what must
 /// be integrated step by step (wall and support work, contact dissipation,
 /// energy of PMB bonds at breakage) and the values at the start. Every sum
@@ -358,9 +324,11 @@ private:
     using T = typename S::scalar_type;
     using vec = Eigen::Matrix<T, 3, 1>;
     const auto& st = s.state();
-    const T hk = T(0.5 * s.dt()), R = T(0.5 * s.h());
+    const T hk = T(0.5 * s.dt());
     const auto& tq = s.contact_torque();
     const auto& in = s.intact_bonds();
+    const auto& law = s.contact_law();
+    const std::vector<double>& rad = s.radius();
     // Translational and angular acceleration of node i (0 on prescribed
     // dofs; only free nodes rotate).
     auto lin = [&](std::size_t i) {
@@ -370,7 +338,8 @@ private:
     };
     auto rot = [&](std::size_t i) -> vec {
       if (in[i] != 0) return vec::Zero();
-      return (T(2.5) * st.inv_mass[i] / (R * R)) * vec(tq.x[i], tq.y[i], tq.z[i]);
+      const T r = T(rad[i]);
+      return (T(2.5) * st.inv_mass[i] / (r * r)) * vec(tq.x[i], tq.y[i], tq.z[i]);
     };
     auto key = [&](std::size_t r) { return s.contact_row_key(r); };
     return fixed_order_sums_keyed<6>(s.num_contact_rows(), key, [&](std::size_t r, std::array<double, 6>& acc) {
@@ -378,15 +347,15 @@ private:
                                  index_t i, index_t j) {
         vec v = vrel;
         if constexpr (Power) {
-          // vrel = v_i - v_j - R (omega_i + omega_j) x n (v_j, omega_j: 0 for a wall).
-          vec d = lin(std::size_t(i)), w = rot(std::size_t(i));
+          // vrel = v_i - v_j - (r_i omega_i + r_j omega_j) x n (v_j, omega_j: 0 for a wall).
+          vec d = lin(std::size_t(i)), w = T(rad[std::size_t(i)]) * rot(std::size_t(i));
           if (j >= 0) {
             d -= lin(std::size_t(j));
-            w += rot(std::size_t(j));
+            w += T(rad[std::size_t(j)]) * rot(std::size_t(j));
           }
-          v += hk * (d - R * w.cross(n));
+          v += hk * (d - w.cross(n));
         }
-        const ContactTerms c = contact_terms<T>(pc, Rs, dn, n, v, F, ft);
+        const ContactTerms c = contact_terms_of(law, pc, Rs, dn, n, v, F, ft);
         acc[0] += c.normal;
         acc[1] += c.tangential;
         if constexpr (Power) {
@@ -428,10 +397,10 @@ private:
       const auto& w = s.angular_velocity();
       const auto& tq = s.contact_torque();
       const auto& in = s.intact_bonds();
-      const double R = 0.5 * s.h();
+      const std::vector<double>& rad = s.radius();
       o.rot = fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
         if (in[i] != 0) return;
-        const double I = 0.4 * double(st.mass[i]) * R * R;
+        const double I = 0.4 * double(st.mass[i]) * rad[i] * rad[i];
         for (int c = 0; c < 3; ++c) {
           const double om = double(w[c][i]), al = double(tq[c][i]) / I;
           acc[0] += 0.5 * I * (om * om - h * h * al * al);

@@ -4,6 +4,7 @@
 #include <pdem/concepts.hpp>
 #include <pdem/detail/parallel.hpp>
 #include <pdem/integrate/node_state.hpp>
+#include <pdem/integrate/rotation.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -13,6 +14,8 @@ namespace pdem {
 /// Velocity Verlet, second order and symplectic (Swope et al. 1982):
 /// v += dt/2 a; u += dt v; (forces); v += dt/2 a, with a = f/m + g.
 /// Prescribed dofs take their prescribed velocity instead of the kick.
+/// Free nodes rotate with the same kick-drift-kick (the rotation hooks):
+/// omega += dt/2 tau / I before the drift and after the forces.
 struct VelocityVerlet {
   static constexpr const char* name = "velocity-verlet";
 
@@ -25,6 +28,28 @@ struct VelocityVerlet {
   template <class T>
   void after_force(NodeState<T>& s, T dt) const {
     kick(s, T(0.5) * dt);
+  }
+
+  /// Rotation hooks (concepts.hpp): half kicks of the free nodes' angular
+  /// velocities, around the drift.
+  template <class T>
+  void before_force_rotation(FreeRotations<T>& r, T dt) const {
+    kick_rotation(r, T(0.5) * dt);
+  }
+  template <class T>
+  void after_force_rotation(FreeRotations<T>& r, T dt) const {
+    kick_rotation(r, T(0.5) * dt);
+  }
+
+  /// omega += h tau / I for every free node.
+  template <class T>
+  static void kick_rotation(FreeRotations<T>& r, T h) {
+    r.for_each_free([&r, h](std::size_t i) {
+      const T c = h / r.inertia(i);
+      r.omega.x[i] += c * r.torque.x[i];
+      r.omega.y[i] += c * r.torque.y[i];
+      r.omega.z[i] += c * r.torque.z[i];
+    });
   }
 
   /// v += h (f/m + g); prescribed dofs are set to their velocity.
@@ -73,6 +98,23 @@ struct VelocityVerlet {
     }
   }
 };
+
+namespace detail {
+
+/// The integrator's rotation hooks, or Velocity Verlet's half kicks for an
+/// integrator without them.
+template <class I, class T>
+void rotate_before_force(I& integ, FreeRotations<T>& r, T dt) {
+  if constexpr (requires { integ.before_force_rotation(r, dt); }) integ.before_force_rotation(r, dt);
+  else VelocityVerlet::kick_rotation(r, T(0.5) * dt);
+}
+template <class I, class T>
+void rotate_after_force(I& integ, FreeRotations<T>& r, T dt) {
+  if constexpr (requires { integ.after_force_rotation(r, dt); }) integ.after_force_rotation(r, dt);
+  else VelocityVerlet::kick_rotation(r, T(0.5) * dt);
+}
+
+}  // namespace detail
 
 static_assert(Integrator<VelocityVerlet, NodeState<double>>);
 static_assert(Integrator<VelocityVerlet, NodeState<float>>);

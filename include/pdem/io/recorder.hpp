@@ -23,7 +23,8 @@ namespace pdem::io {
 ///   user columns added with `add_column` (reactions, wall forces, ...);
 /// - `<name>_<step>.vtu` per `snapshot()` plus `<name>.pvd` indexing them,
 ///   with damage, displacement, velocity, stress, body and gid per node
-///   (and, with contact, contact force magnitude and angular velocity).
+///   (and, with contact, contact force magnitude and angular velocity), and
+///   the contact radius (h/2 on the lattice, a DEM sphere's own).
 /// Every file is flushed (CSV) or atomically replaced (VTU, PVD) as it is
 /// written, so a killed run leaves valid outputs up to its last record.
 ///
@@ -114,6 +115,10 @@ public:
       const auto& w = m_solver.angular_velocity();
       frame.add_scalar("contact_force", fc).add_vector("angular_velocity", w.x, w.y, w.z);
     }
+    // Contact radius (h/2 on the lattice, a DEM sphere's own): ParaView's
+    // Glyph filter draws the spheres to size with "Scale Array" radius.
+    std::vector<T> radius(m_solver.radius().begin(), m_solver.radius().end());
+    frame.add_scalar("radius", radius);
     char num[32];
     std::snprintf(num, sizeof num, "%09lld", (long long)m_solver.step_count());
     const auto file = m_dir / (m_name + "_" + (tag.empty() ? std::string(num) : tag) + ".vtu");

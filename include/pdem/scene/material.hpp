@@ -16,6 +16,10 @@ struct Material {
   double nu = 0.25;          ///< Poisson ratio of the contact law [-] (bond-based PD fixes 1/4 for the bulk)
   double restitution = 0.5;  ///< normal coefficient of restitution of contacts, in (0, 1] [-]
   double friction = 0.5;     ///< Coulomb friction coefficient between nodes [-]
+  /// Contact group [-]: a label for contact laws with their own constants
+  /// per pair of groups (concepts.hpp, EnabledContactLaw). HertzMindlin
+  /// ignores it; bodies of different groups are distinct contact classes.
+  int group = 0;
 
   /// Throws pdem::InvalidArgument naming the first bad field.
   void validate() const {

@@ -7,6 +7,7 @@
 #include <pdem/scene/material.hpp>
 #include <pdem/types.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <unordered_map>
@@ -22,17 +23,21 @@ struct Body {
   index_t first = 0;        ///< first node index
   index_t count = 0;        ///< number of nodes
   Aabb bounds;              ///< bounding box of the node centres [m]
+  /// True for a DEM sphere (Scene::add_sphere): one node of its own
+  /// radius, volume and mass, no bonds.
+  bool sphere = false;
 };
 
 /// Geometry of a simulation before any physics: node reference positions on
 /// a cell-centred cubic lattice of spacing `h` (docs/model.md 1), the body each
-/// node belongs to, and the pre-crack polygons. Every node owns the volume
-/// h^3. Bodies never share a node: two bodies whose node spheres (diameter h)
-/// would overlap are rejected.
+/// node belongs to, and the pre-crack polygons. Every lattice node owns the
+/// volume h^3 and touches others as a sphere of diameter h; a DEM sphere
+/// (add_sphere) is a node of its own radius and volume. Bodies never share
+/// a node: two bodies whose node spheres would overlap are rejected.
 class Scene {
 public:
   /// @param h lattice spacing [m]
-  explicit Scene(double h) : m_h(h) { detail::require_positive("Scene.h", h); }
+  explicit Scene(double h) : m_h(h), m_max_radius(0.5 * h) { detail::require_positive("Scene.h", h); }
 
   /// Adds a body made of every lattice node whose centre lies inside `shape`.
   /// The lattice is anchored at `shape.anchor()` and cell-centred: along each
@@ -67,6 +72,8 @@ public:
           m_y.push_back(p.y());
           m_z.push_back(p.z());
           m_body.push_back(body.id);
+          m_radius.push_back(0.5 * m_h);
+          m_volume.push_back(m_h * m_h * m_h);
           body.bounds.lo = body.bounds.lo.cwiseMin(p);
           body.bounds.hi = body.bounds.hi.cwiseMax(p);
         }
@@ -81,6 +88,52 @@ public:
       m_y.resize(std::size_t(body.first));
       m_z.resize(std::size_t(body.first));
       m_body.resize(std::size_t(body.first));
+      m_radius.resize(std::size_t(body.first));
+      m_volume.resize(std::size_t(body.first));
+      throw;
+    }
+    m_bodies.push_back(std::move(body));
+    return m_bodies.back().id;
+  }
+
+  /// Adds a DEM sphere: a body of one node at `centre` [m] with its own
+  /// `radius` [m], the volume 4/3 pi r^3 (so the mass rho V and the moment
+  /// of inertia 2/5 m r^2 of a solid sphere) and no bonds. It touches lattice
+  /// nodes, other spheres and walls through the solver's contact law, with
+  /// the effective radius and mass of the pair (docs/model.md 3). Throws
+  /// pdem::InvalidArgument for a radius that is not positive and finite, or
+  /// a sphere overlapping a node sphere of another body.
+  /// @return the body id
+  int add_sphere(const Vec3d& centre, double radius, const Material& material, std::string name = {}) {
+    material.validate();
+    detail::require(centre.allFinite(), "Scene.add_sphere.centre", centre.transpose(), "must be finite");
+    detail::require_positive("Scene.add_sphere.radius", radius);
+    Body body;
+    body.id = int(m_bodies.size());
+    body.name = name.empty() ? "sphere" + std::to_string(body.id) : std::move(name);
+    body.material = material;
+    body.first = index_t(m_x.size());
+    body.count = 1;
+    body.bounds = {centre, centre};
+    body.sphere = true;
+    m_x.push_back(centre.x());
+    m_y.push_back(centre.y());
+    m_z.push_back(centre.z());
+    m_body.push_back(body.id);
+    m_radius.push_back(radius);
+    m_volume.push_back(4.0 / 3.0 * 3.14159265358979323846 * radius * radius * radius);
+    const double old_max = m_max_radius;
+    m_max_radius = std::max(m_max_radius, radius);
+    try {
+      check_overlap(body);
+    } catch (...) {
+      m_max_radius = old_max;
+      m_x.pop_back();
+      m_y.pop_back();
+      m_z.pop_back();
+      m_body.pop_back();
+      m_radius.pop_back();
+      m_volume.pop_back();
       throw;
     }
     m_bodies.push_back(std::move(body));
@@ -92,8 +145,14 @@ public:
   void add_precrack(const Polygon& p) { m_cracks.push_back(p); }
 
   double h() const noexcept { return m_h; }
-  /// Volume owned by every node [m^3].
+  /// Volume owned by every lattice node, h^3 [m^3].
   double node_volume() const noexcept { return m_h * m_h * m_h; }
+  /// Volume of each node [m^3]: h^3 on the lattice, 4/3 pi r^3 for a sphere.
+  const std::vector<double>& volume() const noexcept { return m_volume; }
+  /// Contact radius of each node [m]: h/2 on the lattice, its own for a sphere.
+  const std::vector<double>& radius() const noexcept { return m_radius; }
+  /// Largest contact radius [m] (h/2 without spheres larger than that).
+  double max_radius() const noexcept { return m_max_radius; }
   std::size_t num_nodes() const noexcept { return m_x.size(); }
   const std::vector<Body>& bodies() const noexcept { return m_bodies; }
   const std::vector<Polygon>& precracks() const noexcept { return m_cracks; }
@@ -106,10 +165,15 @@ public:
   const std::vector<int>& body_of() const noexcept { return m_body; }
 
 private:
-  // Two nodes of different bodies closer than h would be overlapping
-  // spheres at t = 0: a geometry error, not a contact.
+  // Two nodes of different bodies closer than the sum of their radii (h on
+  // the lattice) would be overlapping spheres at t = 0: a geometry error,
+  // not a contact.
   void check_overlap(const Body& nb) const {
     for (const Body& ob : m_bodies) {
+      if (nb.sphere || ob.sphere) {
+        check_sphere_overlap(nb, ob);
+        continue;
+      }
       const Aabb grown{ob.bounds.lo - Vec3d::Constant(m_h), ob.bounds.hi + Vec3d::Constant(m_h)};
       if (!grown.overlaps(nb.bounds)) continue;
       std::unordered_map<long long, std::vector<index_t>> cells;
@@ -140,7 +204,29 @@ private:
     }
   }
 
+  // A sphere against a body, or a body against a sphere: the sphere's one
+  // node against every node of the other within reach.
+  void check_sphere_overlap(const Body& nb, const Body& ob) const {
+    const Body& sph = nb.sphere ? nb : ob;
+    const Body& other = nb.sphere ? ob : nb;
+    const std::size_t k = std::size_t(sph.first);
+    const Vec3d c = position(k);
+    const double reach = m_radius[k] + m_max_radius;
+    const Aabb grown{other.bounds.lo - Vec3d::Constant(reach), other.bounds.hi + Vec3d::Constant(reach)};
+    if (!grown.contains(c)) return;
+    for (index_t i = other.first; i < other.first + other.count; ++i) {
+      const double d = (position(std::size_t(i)) - c).norm(), lim = m_radius[k] + m_radius[std::size_t(i)];
+      if (d < lim * (1.0 - 1e-9))
+        throw InvalidArgument("Scene.add_" + std::string(nb.sphere ? "sphere(" : "body(") + nb.name + ")",
+                              "overlaps body '" + ob.name + "'",
+                              "node spheres at distance " + detail::to_text(d) + " m < the sum of their radii " +
+                                  detail::to_text(lim) + " m; bodies must not overlap");
+    }
+  }
+
   double m_h;
+  double m_max_radius;
+  std::vector<double> m_radius, m_volume;
   std::vector<double> m_x, m_y, m_z;
   std::vector<int> m_body;
   std::vector<Body> m_bodies;
