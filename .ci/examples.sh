@@ -27,6 +27,11 @@
 #             walls), bonds break, contacts act, plate fragments fly.
 #   bending   the initial stiffness lies in 0.6-1.1 x Timoshenko's (the
 #             example's exit status), the load peaks and falls, PNG written.
+#   poured    pure DEM, polydisperse spheres poured into a box: gravity puts
+#             work in, the energy account closes to 1 % of it, the packing
+#             comes to rest (kinetic < 1e-4 of the work) at a solid fraction
+#             of a loose packing (0.3-0.64; a few layers in a walled box are
+#             looser than the bulk's 0.55-0.64), and the VTU has the radii.
 #
 # Elastic estimate of the initial slope: a disc of diameter D between two
 # rigid flat platens under the line load P' = P/t (plane strain, Roark's
@@ -56,7 +61,7 @@ t0=$SECONDS
 
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release \
   -DPDEM_BUILD_TESTS=OFF -DPDEM_BUILD_EXAMPLES=ON -DPDEM_BUILD_BENCH=OFF -DPDEM_WERROR=ON >/dev/null
-cmake --build "$build" -j2 --target dc_test crushable_stack tour impact three_point_bending
+cmake --build "$build" -j2 --target dc_test crushable_stack tour impact three_point_bending poured_spheres
 dc="$build/examples/dc_test"
 stack="$build/examples/crushable_stack"
 echo "examples: built in $((SECONDS - t0)) s"
@@ -136,7 +141,8 @@ mkdir -p "$out/tour" && (cd "$out/tour" && OMP_NUM_THREADS=1 "$OLDPWD/$build/exa
 OMP_NUM_THREADS=1 "$build/examples/impact" "$out/impact" 24 | tee "$out/impact.log"
 # three_point_bending exits 3 when its initial stiffness leaves 0.6-1.1 x Timoshenko's.
 OMP_NUM_THREADS=1 "$build/examples/three_point_bending" "$out/bending" 10 | tee "$out/bending.log"
-echo "examples: tour, impact and three_point_bending ran in $((SECONDS - t3)) s"
+OMP_NUM_THREADS=1 "$build/examples/poured_spheres" "$out/poured" 5 | tee "$out/poured.log"
+echo "examples: tour, impact, three_point_bending and poured_spheres ran in $((SECONDS - t3)) s"
 
 # --------------------------------------------------------------- checks ---
 python3 - "$out" <<'PY'
@@ -345,6 +351,18 @@ pk = max(c["load_N"])
 check(pk > 0 and c["load_N"][-1] < 0.9 * pk and c["broken_bonds"][-1] > c["broken_bonds"][0],
       f"bending: the load peaks at {pk:.3f} N and falls to {c['load_N'][-1]:.3f} N as the notch cracks")
 check(png_ok(os.path.join(out, "bending", "load_deflection.png")), "bending: load_deflection.png is a PNG")
+# Poured spheres: gravity's work is dissipated by the contacts, the account
+# closes, the packing is at rest and loose.
+c = read_csv(os.path.join(out, "poured", "poured.csv"))
+W, res, ke = c["gravity_work_J"][-1], c["residual_J"][-1], c["kinetic"][-1] + c["rotational_J"][-1]
+check(W > 0 and abs(res) < 0.01 * W, f"poured: energy residual {res / W if W else float('nan'):.2e} of the gravity work")
+check(ke < 1e-4 * W, f"poured: at rest at the end (kinetic {ke / W if W else float('nan'):.1e} of the work)")
+m = re.search(r"solid fraction ([0-9.]+)", open(os.path.join(out, "poured.log")).read())
+check(m is not None and 0.3 < float(m.group(1)) < 0.64, f"poured: solid fraction {m.group(1) if m else '?'}")
+vtus = sorted(f for f in os.listdir(os.path.join(out, "poured")) if f.endswith(".vtu"))
+check(vtus and b'Name="radius"' in open(os.path.join(out, "poured", vtus[-1]), "rb").read(),
+      "poured: the VTU snapshots carry the sphere radii")
+check(png_ok(os.path.join(out, "poured", "energy.png")), "poured: energy.png is a PNG")
 
 print(f"examples: {len(failures)} check(s) failed" if failures else "examples: all output checks passed")
 sys.exit(1 if failures else 0)
