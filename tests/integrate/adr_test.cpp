@@ -2,11 +2,11 @@
 // solutions known in closed form (affine fields, which a full peridynamic
 // family carries exactly), far faster than explicit dynamics, and
 // bitwise identical for any thread count.
+#include "../thread_count.hpp"
+
 #include <doctest/doctest.h>
 
 #include <pdem/pdem.hpp>
-
-#include <omp.h>
 
 #include <cmath>
 #include <cstring>
@@ -73,13 +73,6 @@ long long iterate_to(S& s, double L, double tol, long long max_it) {
 // One OpenMP thread for the scope: these bars have 640 nodes, where a
 // fork-join per loop costs more than the loop (and spinning team threads
 // crawl on an oversubscribed machine). The thread test sets its own counts.
-struct OneThread {
-  int before = omp_get_max_threads();
-  OneThread() { omp_set_num_threads(1); }
-  ~OneThread() { omp_set_num_threads(before); }
-  OneThread(const OneThread&) = delete;
-  OneThread& operator=(const OneThread&) = delete;
-};
 
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
@@ -90,7 +83,7 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 
 TEST_CASE_TEMPLATE("ADR: bar held at one end, displaced at the other, reaches the linear static field u = eps X", T,
                    double, float) {
-  const OneThread one_thread;
+  const pdem::test::ThreadCount one_thread(1);
   const int nx = 40;
   const double L = nx * h;
   pdem::SolverConfig cfg;
@@ -110,7 +103,7 @@ TEST_CASE_TEMPLATE("ADR: bar held at one end, displaced at the other, reaches th
 }
 
 TEST_CASE("ADR: converges where undamped explicit dynamics (velocity Verlet, same bar) keeps oscillating") {
-  const OneThread one_thread;
+  const pdem::test::ThreadCount one_thread(1);
   const int nx = 40;
   const double L = nx * h;
   pdem::SolverConfig cfg;
@@ -136,7 +129,7 @@ TEST_CASE("ADR: converges where undamped explicit dynamics (velocity Verlet, sam
 }
 
 TEST_CASE("ADR: general homogeneous deformation u = A X of a block (stretch + shear, all dofs free inside)") {
-  const OneThread one_thread;
+  const pdem::test::ThreadCount one_thread(1);
   // Boundary shell one horizon thick prescribed with u = A X; the 6^3
   // interior nodes start at rest at u = 0 and must reach A X.
   const int n = 12;
@@ -176,7 +169,7 @@ TEST_CASE("ADR: bitwise identical for 1 and 2 threads (c_n summed in fixed block
   pdem::SolverConfig cfg;
   cfg.quiet = true;
   auto run = [&](int threads) {
-    omp_set_num_threads(threads);
+    const pdem::test::ThreadCount tc(threads);
     AdrSolver<double> s(bar_scene(nx, 6), law<double>(), cfg);
     load_bar(s, L);
     std::vector<double> c;
@@ -186,10 +179,8 @@ TEST_CASE("ADR: bitwise identical for 1 and 2 threads (c_n summed in fixed block
     }
     return std::make_pair(s.state().u, c);
   };
-  const int before = omp_get_max_threads();
   const auto one = run(1);
   const auto two = run(2);
-  omp_set_num_threads(before);
   REQUIRE(one.second.size() == two.second.size());
   CHECK(same_bits(one.second, two.second));
   for (int c = 0; c < 3; ++c) CHECK(same_bits(one.first[c], two.first[c]));
@@ -197,7 +188,7 @@ TEST_CASE("ADR: bitwise identical for 1 and 2 threads (c_n summed in fixed block
 }
 
 TEST_CASE("ADR: free dofs do not depend on the solver's dt, which neither warns nor is refused above the explicit limit") {
-  const OneThread one_thread;
+  const pdem::test::ThreadCount one_thread(1);
   const int nx = 40;
   const double L = nx * h;
   pdem::SolverConfig cfg;
@@ -217,7 +208,7 @@ TEST_CASE("ADR: free dofs do not depend on the solver's dt, which neither warns 
 }
 
 TEST_CASE("ADR: prescribed velocities advance by v dt per iteration; gravity-free fixed dofs stay put") {
-  const OneThread one_thread;
+  const pdem::test::ThreadCount one_thread(1);
   const int nx = 20;
   const double L = nx * h;
   pdem::SolverConfig cfg;
@@ -238,7 +229,7 @@ TEST_CASE("ADR: prescribed velocities advance by v dt per iteration; gravity-fre
 }
 
 TEST_CASE("ADR: a safety factor below 1 and a scene without bonds are refused with the reason") {
-  const OneThread one_thread;
+  const pdem::test::ThreadCount one_thread(1);
   CHECK_THROWS_WITH_AS(Adr(0.5), doctest::Contains("below 1"), pdem::InvalidArgument);
   // The lattice is centred on the shape's box: of the 8 lattice points of
   // a 2h cube only the one below its centre is kept.

@@ -2,10 +2,11 @@
 // by the test: exact for constant acceleration, second order, time
 // reversible, symplectic (bounded energy error), and prescribed dofs follow
 // their velocity exactly.
+#include "../thread_count.hpp"
+
 #include <pdem/pdem.hpp>
 
 #include <doctest/doctest.h>
-#include <omp.h>
 
 #include <cmath>
 #include <numbers>
@@ -14,13 +15,6 @@ namespace {
 
 // A handful of nodes stepped 10^5 times: OpenMP fork-join would dominate,
 // so these run on one thread (the integrator's loops are element-wise).
-struct SingleThread {
-  int saved = omp_get_max_threads();
-  SingleThread() { omp_set_num_threads(1); }
-  ~SingleThread() { omp_set_num_threads(saved); }
-  SingleThread(const SingleThread&) = delete;
-  SingleThread& operator=(const SingleThread&) = delete;
-};
 
 // n independent 3-D harmonic oscillators of stiffness k [N/m] about the origin.
 template <class T>
@@ -56,7 +50,7 @@ struct Oscillators {
 }  // namespace
 
 TEST_CASE_TEMPLATE("Verlet: free fall under gravity is exact (u = v0 t + g t^2 / 2 to round-off)", T, float, double) {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   Oscillators<T> o(3, 2.0, 0.0);
   const double g[3] = {0.5, -1.0, -9.81};
   for (int c = 0; c < 3; ++c) o.s.gravity[c] = T(g[c]);
@@ -77,7 +71,7 @@ TEST_CASE_TEMPLATE("Verlet: free fall under gravity is exact (u = v0 t + g t^2 /
 }
 
 TEST_CASE("Verlet: harmonic oscillator converges at second order, with the exact discrete frequency") {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   // x(t) = cos(omega t); Verlet's discrete solution is cos(Omega n dt) with
   // sin(Omega dt / 2) = omega dt / 2 (closed form), and its error against the
   // exact solution at fixed T falls as dt^2.
@@ -104,7 +98,7 @@ TEST_CASE("Verlet: harmonic oscillator converges at second order, with the exact
 TEST_CASE_TEMPLATE("Verlet: time reversible (negate v, step back to the initial state) and symplectic (bounded "
                    "energy error over 100,000 steps)",
                    T, float, double) {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   Oscillators<T> o(4, 1.0, 4.0);  // omega = 2
   for (std::size_t i = 0; i < 4; ++i) {
     o.s.u.set(i, pdem::Vec3d(0.1 * double(i) + 0.1, -0.2, 0.05 * double(i)));
@@ -135,7 +129,7 @@ TEST_CASE_TEMPLATE("Verlet: time reversible (negate v, step back to the initial 
 }
 
 TEST_CASE("Verlet: prescribed dofs move at their velocity regardless of force and gravity; free dofs are unaffected") {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   Oscillators<double> o(2, 1.0, 100.0);
   o.s.gravity[2] = -9.81;
   o.s.fix[0] = pdem::dof_x | pdem::dof_z;

@@ -2,10 +2,11 @@
 // 2 and 3 OpenMP threads on a loaded, damaging body (every node loop writes
 // only its own node, every reduction is serial), and float stays within a
 // stated bound of double.
+#include "../thread_count.hpp"
+
 #include <pdem/pdem.hpp>
 
 #include <doctest/doctest.h>
-#include <omp.h>
 
 #include <cmath>
 #include <cstring>
@@ -19,14 +20,6 @@ constexpr double E = 4.5e6, h = 1e-3;
 // 0.03 m/s per end for 200 steps (2.9 ms): mean strain ~1e-2, beyond s1 =
 // 0.004 everywhere and beyond sc = 0.02 at the notch tip.
 constexpr double v_damage = 0.03;
-
-struct ThreadCount {
-  int saved = omp_get_max_threads();
-  explicit ThreadCount(int n) { omp_set_num_threads(n); }
-  ~ThreadCount() { omp_set_num_threads(saved); }
-  ThreadCount(const ThreadCount&) = delete;
-  ThreadCount& operator=(const ThreadCount&) = delete;
-};
 
 // A notched bar 20 x 10 x 10 h, bilinear softening, pulled apart at its
 // ends (prescribed velocity on two layers, linear initial velocity field).
@@ -91,15 +84,15 @@ TEST_CASE_TEMPLATE("threads: 1, 2 and 3 OpenMP threads give bitwise identical st
   const pdem::Scene scene = notched_bar();
   Result<T> one, two, three;
   {
-    const ThreadCount tc(1);
+    const pdem::test::ThreadCount tc(1);
     one = run<T>(scene, v_damage, 200, 0.004, 0.02);
   }
   {
-    const ThreadCount tc(2);
+    const pdem::test::ThreadCount tc(2);
     two = run<T>(scene, v_damage, 200, 0.004, 0.02);
   }
   {
-    const ThreadCount tc(3);
+    const pdem::test::ThreadCount tc(3);
     three = run<T>(scene, v_damage, 200, 0.004, 0.02);
   }
   // Damage has happened: some bonds softened, some broke beyond the notch.

@@ -3,12 +3,11 @@
 // (energy conservation, restitution, Coulomb's law, free fall, the energy a
 // bond law dissipates), never with a number the account produced.
 #include "../contact/contact_helpers.hpp"
+#include "../thread_count.hpp"
 
 #include <pdem/io/checkpoint.hpp>
 
 #include <doctest/doctest.h>
-
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -24,13 +23,6 @@ namespace {
 
 // Physics tests run on one thread (CTest runs executables side by side);
 // thread-count independence is checked in its own case.
-struct Threads {
-  int saved = omp_get_max_threads();
-  explicit Threads(int n) { omp_set_num_threads(n); }
-  ~Threads() { omp_set_num_threads(saved); }
-  Threads(const Threads&) = delete;
-  Threads& operator=(const Threads&) = delete;
-};
 
 void print(const EnergyAccount& a, const char* what) {
   MESSAGE(std::string(what) << ": work in " << a.work_in() << " J (walls " << a.wall_work_total() << ", prescribed "
@@ -79,7 +71,7 @@ PairImpact pair_impact(double e, double steps_per_contact) {
 
 TEST_CASE("elastic impact of two nodes: residual < 1e-3 K0 at every step and second order in dt, contact energy "
           "peaks at K0 (energy conservation: both at rest at maximum compression)") {
-  const Threads one(1);
+  const ThreadCount one(1);
   const auto r = pair_impact(1.0, 100);
   const auto r2 = pair_impact(1.0, 200);
   print(r.end, "elastic pair impact");
@@ -94,7 +86,7 @@ TEST_CASE("elastic impact of two nodes: residual < 1e-3 K0 at every step and sec
 }
 
 TEST_CASE("damped impact of two nodes (e = 0.5): dissipated = (1 - e^2) K0 within 1 % (restitution)") {
-  const Threads one(1);
+  const ThreadCount one(1);
   const double e = 0.5;
   const auto r = pair_impact(e, 100);
   print(r.end, "damped pair impact");
@@ -104,7 +96,7 @@ TEST_CASE("damped impact of two nodes (e = 0.5): dissipated = (1 - e^2) K0 withi
 
 TEST_CASE("free fall onto a wall under gravity: work of gravity = m g H at impact, back to ~0 at the rebound apex "
           "(e = 1); residual < 5e-4 m g H during the impact (Verlet's O(dt^2) error), < 1e-4 at the apex") {
-  const Threads one(1);
+  const ThreadCount one(1);
   const Scale& sc = clay;
   const double h = sc.h, R = 0.5 * h, g = 9.81, H = 10 * R;
   Scene scene(h);
@@ -144,7 +136,7 @@ TEST_CASE("free fall onto a wall under gravity: work of gravity = m g H at impac
 
 TEST_CASE("a block sliding to rest on a frictional wall: friction work = 1/2 M v0^2 = mu M g d within 2 %, "
           "d = v0^2 / (2 mu g) within 2 % (Coulomb)") {
-  const Threads one(1);
+  const ThreadCount one(1);
   const Scale& sc = clay;
   const double h = sc.h, R = 0.5 * h, g = 9.81, mu = 0.5, v0 = 0.05;
   Scene scene(h);
@@ -244,7 +236,7 @@ Split<Law> pull_apart(int N, int notch, double v, long long max_steps, double G,
 
 TEST_CASE("notched PMB block pulled apart: bond dissipation = energy of the broken bonds at s0 within 1 %, "
           "0.9 to 1.3 G0 A (fracture_energy_test); residual < 1 % of the work in" * doctest::test_suite("long")) {
-  const Threads one(1);
+  const ThreadCount one(1);
   const double E = 4.5e6, G0 = 1.0;
   using L = Pmb<double>;
   const auto r = pull_apart<L>(
@@ -263,7 +255,7 @@ TEST_CASE("notched PMB block pulled apart: bond dissipation = energy of the brok
 TEST_CASE("notched bilinear block pulled apart: bond dissipation between the work to break the broken bonds "
           "(c s1 sc |xi| V^2 / 2 each, docs/model.md 2.2) and that of every damaged bond; residual < 1 % of the work in" *
           doctest::test_suite("long")) {
-  const Threads one(1);
+  const ThreadCount one(1);
   const double E = 4.5e6, Gf = 1.0, su = 18e3;
   using L = BilinearSoftening<double>;
   const auto r = pull_apart<L>(
@@ -319,12 +311,12 @@ TEST_CASE("the account observes only (trajectory bitwise the same without it), i
   const int steps = 120;
   Drop a(true), b(false), c(true), d(true);
   {
-    const Threads one(1);
+    const ThreadCount one(1);
     a.s->run(steps);
     b.s->run(steps);
   }
   {
-    const Threads two(2);
+    const ThreadCount two(2);
     c.s->run(steps);
     d.s->run(steps / 2);
     const auto file = std::filesystem::temp_directory_path() / "pdem_energy_account_test.ckp";
@@ -351,7 +343,7 @@ TEST_CASE("the account observes only (trajectory bitwise the same without it), i
 
 TEST_CASE("local damping: a block falling under gravity loses alpha M g d to the damping (a_d = (1 - alpha) g), "
           "and an oscillating block's decay is in local_damping, not in the residual") {
-  const Threads one(1);
+  const ThreadCount one(1);
   const double h = 1e-3, g = 9.81, alpha = 0.2;
   Material m;
   m.rho = 2000.0;

@@ -1,11 +1,11 @@
 // Energy conservation (docs/model.md 4): velocity Verlet is symplectic, so an
 // undamped elastic body keeps kinetic + elastic energy constant up to an
 // O(dt^2) bounded oscillation, with no secular drift.
+#include "../thread_count.hpp"
+
 #include <pdem/pdem.hpp>
 
 #include <doctest/doctest.h>
-
-#include <omp.h>
 
 #include <cmath>
 #include <numbers>
@@ -18,13 +18,6 @@ constexpr double E = 4.5e6, h = 1e-3;
 // barriers, which dominate when CTest runs executables side by side on two
 // cores. These tests measure physics, so they run single-threaded; the
 // thread-count independence of the results is tested in determinism_test.
-struct SingleThread {
-  int saved = omp_get_max_threads();
-  SingleThread() { omp_set_num_threads(1); }
-  ~SingleThread() { omp_set_num_threads(saved); }
-  SingleThread(const SingleThread&) = delete;
-  SingleThread& operator=(const SingleThread&) = delete;
-};
 
 struct Run {
   double e0 = 0;       // initial total energy [J]
@@ -86,7 +79,7 @@ Run run(double dt_ratio, long long steps, bool pv, bool sc) {
 TEST_CASE_TEMPLATE("energy conservation: kinetic + elastic of an undamped body drifts < 1e-4 over 10,000 steps at "
                    "half the critical time step (symplectic Verlet)",
                    T, float, double) {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   const auto r = run<T>(0.5, 10000, false, false);
   MESSAGE("E0 = " << r.e0 << " J: drift over 10,000 steps " << r.drift << ", oscillation max |E - E0|/E0 = "
                   << r.max_rel << "; kinetic energy fell to " << r.kmin / r.k0
@@ -99,7 +92,7 @@ TEST_CASE_TEMPLATE("energy conservation: kinetic + elastic of an undamped body d
 }
 
 TEST_CASE("energy conservation holds with partial volume and surface correction (symmetric bond weights)") {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   const auto r = run<double>(0.5, 2000, true, true);
   MESSAGE("partial volume + surface correction: drift " << r.drift << ", oscillation " << r.max_rel);
   CHECK(std::abs(r.drift) < 1e-4);
@@ -107,7 +100,7 @@ TEST_CASE("energy conservation holds with partial volume and surface correction 
 }
 
 TEST_CASE("energy oscillation of velocity Verlet is second order in dt (halving dt divides it by ~4)") {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   // Same physical time, dt ratio 0.4 and 0.2 of the estimate.
   const auto a = run<double>(0.4, 1000, false, false);
   const auto b = run<double>(0.2, 2000, false, false);

@@ -2,10 +2,11 @@
 // every node is minus the gradient of the elastic energy (central finite
 // differences), bond forces are central and pairwise (Newton's third law:
 // zero net force and torque), and a free body conserves momentum.
+#include "../thread_count.hpp"
+
 #include <pdem/pdem.hpp>
 
 #include <doctest/doctest.h>
-#include <omp.h>
 
 #include <cmath>
 
@@ -13,14 +14,6 @@ namespace {
 
 using pdem::Vec3d;
 constexpr double h = 1e-3, E = 4.5e6;
-
-struct SingleThread {
-  int saved = omp_get_max_threads();
-  SingleThread() { omp_set_num_threads(1); }
-  ~SingleThread() { omp_set_num_threads(saved); }
-  SingleThread(const SingleThread&) = delete;
-  SingleThread& operator=(const SingleThread&) = delete;
-};
 
 // A 7 x 6 x 5 block with a pre-crack, so nodes with full, partial and cut
 // families all appear.
@@ -83,7 +76,7 @@ std::pair<double, double> net_force_and_torque(S& s) {
 }  // namespace
 
 TEST_CASE("forces are minus the gradient of the elastic energy: PMB, partial volume, surface correction, pre-crack") {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   const pdem::Scene sc = block();
   for (int variant = 0; variant < 4; ++variant) {
     pdem::SolverConfig cfg;
@@ -100,7 +93,7 @@ TEST_CASE("forces are minus the gradient of the elastic energy: PMB, partial vol
 }
 
 TEST_CASE("bilinear forces with damage are minus the gradient of the secant energy at fixed damage") {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   const pdem::Scene sc = block();
   const pdem::Horizon hz(h);
   pdem::SolverConfig cfg;
@@ -119,7 +112,7 @@ TEST_CASE("bilinear forces with damage are minus the gradient of the secant ener
 
 TEST_CASE_TEMPLATE("Newton's third law: bond forces sum to zero force and zero torque for any deformation", T, float,
                    double) {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   const pdem::Scene sc = block();
   pdem::SolverConfig cfg;
   cfg.quiet = true;
@@ -136,7 +129,7 @@ TEST_CASE_TEMPLATE("Newton's third law: bond forces sum to zero force and zero t
 }
 
 TEST_CASE("a free body conserves linear and angular momentum while it deforms and breaks") {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   const pdem::Scene sc = block();
   pdem::SolverConfig cfg;
   cfg.quiet = true;
@@ -174,7 +167,7 @@ TEST_CASE("nodes whose bonds are all broken get no bond force; reviving their bo
   // The bond loops skip the rows of nodes with every bond broken (a broken
   // bond stays broken). A caller that edits the history (here: revives the
   // bonds) must see the forces of the edited history, as the energy says.
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   const pdem::Scene sc = block();
   pdem::SolverConfig cfg;
   cfg.quiet = true;

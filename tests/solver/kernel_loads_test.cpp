@@ -7,10 +7,11 @@
 // states, for every law, scalar type, bond weighting and thread count.
 // Built with -fno-math-errno (and -march=native under PDEM_NATIVE), as the
 // benchmarks are, so that the vector loops are the ones compared.
+#include "../thread_count.hpp"
+
 #include <pdem/pdem.hpp>
 
 #include <doctest/doctest.h>
-#include <omp.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -77,8 +78,7 @@ struct Result {
 template <class Law>
 Result<Law> run(const char* loads, bool weighted, int threads) {
   const Env env("PDEM_BOND_LOADS", loads);
-  const int saved = omp_get_max_threads();
-  omp_set_num_threads(threads);
+  const pdem::test::ThreadCount tc(threads);
   const pdem::Scene scene = notched_bar();
   pdem::SolverConfig cfg;
   cfg.quiet = true;
@@ -99,7 +99,6 @@ Result<Law> run(const char* loads, bool weighted, int threads) {
   r.hist = s.bond_history();
   r.loads = s.bond_loads();
   r.broken = s.diagnostics().broken_bonds;
-  omp_set_num_threads(saved);
   return r;
 }
 
@@ -167,8 +166,7 @@ struct Packing {
 template <class T>
 Packing<T> run_packing(const char* loads, int threads) {
   const Env env("PDEM_CONTACT_LOADS", loads);
-  const int saved = omp_get_max_threads();
-  omp_set_num_threads(threads);
+  const pdem::test::ThreadCount tc(threads);
   const int n = 12;
   pdem::Scene scene(h);
   pdem::Material m;
@@ -198,7 +196,6 @@ Packing<T> run_packing(const char* loads, int threads) {
   r.wz = s.angular_velocity().z;
   r.loads = s.contact_loads();
   r.contacts = s.num_contacts();
-  omp_set_num_threads(saved);
   return r;
 }
 

@@ -4,12 +4,12 @@
 // watchdog stops the run naming the step and the node. The test bisects
 // where instability begins and compares it with the limit 2 / omega_max of
 // velocity Verlet computed from the lattice's dispersion relation.
+#include "../thread_count.hpp"
+
 #include <pdem/pdem.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <doctest/doctest.h>
-
-#include <omp.h>
 
 #include <cmath>
 #include <numbers>
@@ -23,13 +23,6 @@ constexpr double E = 4.5e6, h = 1e-3;
 // barriers, which dominate when CTest runs executables side by side on two
 // cores. These tests measure physics, so they run single-threaded; the
 // thread-count independence of the results is tested in determinism_test.
-struct SingleThread {
-  int saved = omp_get_max_threads();
-  SingleThread() { omp_set_num_threads(1); }
-  ~SingleThread() { omp_set_num_threads(saved); }
-  SingleThread(const SingleThread&) = delete;
-  SingleThread& operator=(const SingleThread&) = delete;
-};
 
 // omega_max of an infinite m = 3 lattice, in units where rho = c V = h = 1:
 // omega^2(k) = max eig sum_j (1 - cos k.xi) xi xi^T / |xi|^3 (linearised
@@ -98,7 +91,7 @@ struct Block {
 
 TEST_CASE_TEMPLATE("stability: energy stays bounded for 10,000 steps at 0.9 of the estimated critical step", T, float,
                    double) {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   const Block<T> b;
   auto s = b.make(0.9);
   const auto d0 = s.diagnostics();
@@ -128,7 +121,7 @@ TEST_CASE_TEMPLATE("stability: energy stays bounded for 10,000 steps at 0.9 of t
 
 TEST_CASE("stability: instability begins above the estimate (conservative), near Verlet's lattice limit 2/omega_max; "
           "the watchdog names step and node") {
-  const SingleThread one;
+  const pdem::test::ThreadCount one(1);
   const Block<double> b;
   const double theory = lattice_ratio();
   {

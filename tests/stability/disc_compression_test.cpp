@@ -24,7 +24,7 @@ using PdDem = Solver<Law, HertzMindlin<double>>;
 
 TEST_CASE("50 % compression of a disc between rigid walls: no NaN, no node through a wall or through another node, "
           "damage in [0, 1]") {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   Scene scene(h);
   scene.add_body(Cylinder(Vec3d::Zero(), Vec3d::UnitY(), 0.5 * D, t), Material{}, "disc");
   SolverConfig cfg;

@@ -42,7 +42,7 @@ EnergyRecord vibrate(long long steps, Vec3d* centre_u = nullptr) {
 
 TEST_CASE("float precision: 100,000 undamped steps 0.15 m from the origin; energy within 5 %, mean drift < 0.1 %, "
           "float's mean energy within 0.2 % of double's") {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   Vec3d ud, uf;
   const EnergyRecord d = vibrate<double>(100000, &ud);
   const EnergyRecord f = vibrate<float>(100000, &uf);

@@ -41,7 +41,7 @@ double inverse_length_sum(int m) {
 
 TEST_CASE("horizon m = 2 to 5: interior bond counts equal the lattice's ball count and every family an O(n^2) brute "
           "force; stable estimate = sqrt(2 rho / (c V sum 1/|xi|)); at 0.9 of it energy within 10 % and mean drift < 0.5 %") {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   const int expected[] = {32, 122, 256, 514};
   for (int m = 2; m <= 5; ++m) {
     CAPTURE(m);

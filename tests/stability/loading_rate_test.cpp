@@ -68,7 +68,7 @@ Outcome pull(double rate) {
 
 TEST_CASE("loading rate 1, 10 and 100 times the paper's 0.001 m/s: bar pulled to rupture, no NaN, damage in [0, 1] "
           "and irreversible") {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   for (double rate : {1e-3, 1e-2, 1e-1}) {
     CAPTURE(rate);
     const Outcome o = pull(rate);

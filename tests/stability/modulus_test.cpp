@@ -51,7 +51,7 @@ Run<T> run(double E) {
 TEST_CASE_TEMPLATE("modulus 1e3 to 1e11 Pa: dt_crit sqrt(E) constant; at 0.9 dt_crit energy bounded (10 %) and the "
                    "relative energy history independent of E",
                    T, double, float) {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   const auto ref = run<T>(1e7);
   const double k_ref = ref.dt_crit * std::sqrt(1e7);
   for (double E : {1e3, 1e5, 1e7, 1e9, 1e11}) {

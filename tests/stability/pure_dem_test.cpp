@@ -94,7 +94,7 @@ struct Shaken {
 
 TEST_CASE("pure DEM (every bond broken), elastic and frictionless, at 0.4 of the contact limit: total energy "
           "conserved within 1 % over 10,000 steps, overlaps small, nothing escapes") {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   Shaken b(1.0, 0.0, 0.4);
   REQUIRE(b.s.diagnostics().broken_bonds == b.s.diagnostics().bonds);
   const double e0 = b.energy().first;
@@ -116,7 +116,7 @@ TEST_CASE("pure DEM (every bond broken), elastic and frictionless, at 0.4 of the
 }
 
 TEST_CASE("pure DEM with restitution 0.5 and friction 0.5: energy never rises above E0 (+0.1 %) and is dissipated") {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   Shaken b(0.5, 0.5, 0.4);
   const double e0 = b.energy().first;
   double hi = 0.0, worst = 0.0, last = 0.0;
@@ -136,7 +136,7 @@ TEST_CASE("pure DEM with restitution 0.5 and friction 0.5: energy never rises ab
 
 TEST_CASE("pure DEM at 0.8 of the pair contact limit: stays finite and contained; the energy drifts up (+8 % "
           "measured in 20,000 steps, bounded here by 15 %) because the pair estimate ignores a packing's coordination") {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   Shaken b(1.0, 0.0, 0.8);
   const double e0 = b.energy().first;
   double worst = 0.0;

@@ -13,7 +13,7 @@ using namespace pdem::test;
 
 TEST_CASE_TEMPLATE("single node: no bonds; free fall x = x0 + v0 t + g t^2/2 exactly up to round-off", T, double,
                    float) {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   constexpr double h = 1e-3;
   Scene scene(h);
   const Vec3d x0(0.1, 0.2, 0.3);

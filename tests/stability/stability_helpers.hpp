@@ -2,9 +2,9 @@
 // Shared scaffolding of the stability tests: small lattice bodies, a
 // reproducible random velocity field and the total mechanical energy.
 
-#include <pdem/pdem.hpp>
+#include "../thread_count.hpp"
 
-#include <omp.h>
+#include <pdem/pdem.hpp>
 
 #include <array>
 #include <cmath>
@@ -13,18 +13,12 @@
 
 namespace pdem::test {
 
-/// Runs the enclosing scope on one OpenMP thread. The stability tests use
-/// bodies of 2 to 3000 nodes, where a fork-join per node loop costs more
-/// than the loop; on a shared, oversubscribed machine spinning team threads
-/// made a 6 s test take minutes. Thread-count independence is tested
-/// elsewhere (ADR, checkpoints, contact).
-struct OneThread {
-  int before = omp_get_max_threads();
-  OneThread() { omp_set_num_threads(1); }
-  ~OneThread() { omp_set_num_threads(before); }
-  OneThread(const OneThread&) = delete;
-  OneThread& operator=(const OneThread&) = delete;
-};
+// The stability tests run on one OpenMP thread (ThreadCount one_thread(1),
+// tests/thread_count.hpp): they use bodies of 2 to 3000 nodes, where a
+// fork-join per node loop costs more than the loop; on a shared,
+// oversubscribed machine spinning team threads made a 6 s test take
+// minutes. Thread-count independence is tested elsewhere (ADR,
+// checkpoints, contact).
 
 /// A body made of the lattice points p + h (a, b, c) for the given integer
 /// offsets (so a handful of nodes can share one body and be bonded). The

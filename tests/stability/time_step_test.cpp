@@ -35,7 +35,7 @@ Solver<Pmb<T>> block(double ratio) {
 TEST_CASE_TEMPLATE("time step 0.1 to 0.95 of the stable estimate: energy bounded (within 10 %) and not growing "
                    "(mean drift < 0.2 % double, < 1 % float) over 3000 steps",
                    T, double, float) {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   for (double ratio : {0.1, 0.3, 0.5, 0.7, 0.9, 0.95}) {
     auto s = block<T>(ratio);
     const EnergyRecord r = record_energy(s, 100, 30);
@@ -52,7 +52,7 @@ TEST_CASE_TEMPLATE("time step 0.1 to 0.95 of the stable estimate: energy bounded
 
 TEST_CASE("time step 3 times the stable estimate (above the lattice's true limit): the watchdog stops with "
           "NonFiniteError naming the step and the node") {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   auto s = block<double>(3.0);
   bool thrown = false;
   try {

@@ -46,7 +46,7 @@ double relative(const S& s) {
 
 TEST_CASE_TEMPLATE("two nodes: one bond each way; the stable estimate is exact, omega dt_crit = 2 (Verlet's limit)", T,
                    double, float) {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   const Pair<T> p;
   const auto s = p.make(0.0, 0.0);
   REQUIRE(s.num_nodes() == 2);
@@ -56,7 +56,7 @@ TEST_CASE_TEMPLATE("two nodes: one bond each way; the stable estimate is exact, 
 
 TEST_CASE_TEMPLATE("two nodes: harmonic oscillation at omega^2 = 2 V c / (rho |xi|), period within 0.5 %", T, double,
                    float) {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   const Pair<T> p;
   const double period = 2 * std::numbers::pi / p.omega();
   const int per = 200;  // steps per period
@@ -97,7 +97,7 @@ TEST_CASE_TEMPLATE("two nodes: harmonic oscillation at omega^2 = 2 V c / (rho |x
 
 TEST_CASE_TEMPLATE("two nodes: stable at 0.99 dt_crit for 5000 steps; at 1.01 dt_crit the watchdog stops the run", T,
                    double, float) {
-  const OneThread one_thread;  // small body: see stability_helpers.hpp
+  const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   const Pair<T> p;
   const double dtc = p.make(0.0, 0.0).stable_dt();
   {
