@@ -372,7 +372,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
     write_summary("running");
   }
   Progress progress(5.0, 60.0);
-  progress.restart();
+  progress.restart(double(s.step_count()) / double(n_steps));
   for (long long k = s.step_count() + 1; k <= n_steps; ++k) {
     if (ck.before_step(s, save_counters)) {  // SIGINT/SIGTERM, --stop-after-steps
       write_summary("stopped");

@@ -364,7 +364,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     write_summary("running", wall_time());
   }
   Progress progress(5.0, 60.0);
-  progress.restart();
+  progress.restart(double(s.step_count()) / double(n_steps));
   for (long long k = s.step_count() + 1; k <= n_steps; ++k) {
     if (ck.before_step(s, save_counters)) {  // SIGINT/SIGTERM, --stop-after-steps
       write_summary("stopped", wall_time());

@@ -32,8 +32,13 @@ public:
 
   /// Seconds since construction (or restart()).
   double elapsed() const { return std::chrono::duration<double>(clock::now() - m_t0).count(); }
-  /// Restarts the clock (after set-up, so the ETA measures the stepping).
-  void restart() { m_t0 = m_last = clock::now(); }
+  /// Restarts the clock (after set-up, so the ETA measures the stepping)
+  /// at `from` (0..1) done: a resumed run's ETA is the rate since the
+  /// resume over what is left.
+  void restart(double from = 0.0) {
+    m_t0 = m_last = clock::now();
+    m_from = from;
+  }
 
   /// True when a line is due at `fraction` (0..1) done.
   bool due(double fraction) const {
@@ -44,7 +49,8 @@ public:
   void update(double fraction, const std::string& extra, bool force = false) {
     if (!force && !due(fraction)) return;
     const double e = elapsed();
-    const double eta = fraction > 1e-9 ? e * (1.0 - fraction) / fraction : NAN;
+    const double done = fraction - m_from;
+    const double eta = done > 1e-9 ? e * (1.0 - fraction) / done : NAN;
     std::fprintf(m_out, "[%3.0f%%] elapsed %-7s ETA %-7s %s\n", std::floor(100.0 * fraction), format_duration(e).c_str(),
                  fraction >= 1.0 ? "-" : format_duration(eta).c_str(), extra.c_str());
     std::fflush(m_out);
@@ -56,7 +62,7 @@ private:
   double m_every, m_silence;
   std::FILE* m_out;
   clock::time_point m_t0, m_last;
-  double m_next = 0.0;
+  double m_next = 0.0, m_from = 0.0;
 };
 
 }  // namespace pdem::examples
