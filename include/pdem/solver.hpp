@@ -2,6 +2,7 @@
 /// The compile-time PD(-DEM) solver: one bond law, one contact law, one
 /// neighbour search and one integrator combined into one type.
 
+#include <pdem/bond/kinematics.hpp>
 #include <pdem/bond/micromodulus.hpp>
 #include <pdem/concepts.hpp>
 #include <pdem/contact/contact_engine.hpp>
@@ -16,6 +17,8 @@
 #include <pdem/scene/scene.hpp>
 #include <pdem/search/cell_list.hpp>
 #include <pdem/search/families.hpp>
+#include <pdem/solver/config.hpp>
+#include <pdem/stable_step.hpp>
 
 #include <algorithm>
 #include <array>
@@ -32,44 +35,6 @@
 #include <vector>
 
 namespace pdem {
-
-/// A set of nodes (local indices, ascending), for boundary conditions,
-/// reactions and outputs.
-struct NodeSet {
-  std::vector<index_t> nodes;
-  std::size_t size() const noexcept { return nodes.size(); }
-  bool empty() const noexcept { return nodes.empty(); }
-};
-
-/// Run-time options of a solver.
-struct SolverConfig {
-  double m_ratio = 3.0;             ///< horizon delta = m_ratio h [-]
-  bool partial_volume = false;      ///< PA-HHB partial-volume bond weights (docs/model.md 4a)
-  bool surface_correction = false;  ///< volume-method surface correction (docs/model.md 4a)
-  double dt = 0.0;                  ///< time step [s]; 0 = dt_safety times the stable estimate
-  double dt_safety = 0.8;           ///< safety factor used when dt = 0 [-]
-  bool strict_dt = false;           ///< throw instead of warning when dt exceeds the stable estimate
-  Vec3d gravity = Vec3d::Zero();    ///< gravitational acceleration [m/s^2]
-  /// Watchdog speed limit [m/s]: a node faster than this stops the run as
-  /// unstable. 0 = h / (2 dt) (a node crossing half a spacing per step).
-  double max_speed = 0.0;
-  bool quiet = false;               ///< no warnings on std::clog
-  /// Keep the energy account (Solver::energy_account()): it only observes,
-  /// the run is the same bit for bit either way (docs/model.md, "Energy account").
-  bool energy_account = true;
-  ContactConfig contact;            ///< contact detection and contact time step (enabled contact laws only)
-};
-
-/// Global diagnostics of the current state.
-struct Diagnostics {
-  long long step = 0;          ///< steps taken
-  double time = 0.0;           ///< simulated time [s]
-  double kinetic = 0.0;        ///< translational kinetic energy [J]
-  double rotational = 0.0;     ///< rotational kinetic energy of free nodes [J] (0 without contact)
-  double elastic = 0.0;        ///< recoverable bond energy [J]
-  long long broken_bonds = 0;  ///< broken directed bonds
-  long long bonds = 0;         ///< all directed bonds
-};
 
 /// Bond-based peridynamics (docs/model.md 2) on a Scene, advanced by explicit
 /// time integration, optionally coupled to DEM contact (docs/model.md 3).
@@ -369,10 +334,9 @@ public:
 #pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
       for (std::size_t i = 0; i < n; ++i) {
         double a[6] = {0, 0, 0, 0, 0, 0};
-        for_each_bond<decltype(pv)::value, decltype(sc)::value>(i, [&](std::size_t k, index_t j, const T e[3],
-                                                                          const T d[3], T l0, T l, T w) {
-          const T fd = m_laws[std::size_t(m_state.body[i])].force((l - l0) / l0, m_hist[k]) * w / l;
-          (void)j;
+        for_each_bond<decltype(pv)::value, decltype(sc)::value>(i, [&](std::size_t k, index_t, const T e[3],
+                                                                          const T d[3], T, T l, T s, T w) {
+          const T fd = m_laws[std::size_t(m_state.body[i])].force(s, m_hist[k]) * w / l;
           a[0] += double(fd * d[0] * e[0]);
           a[1] += double(fd * d[1] * e[1]);
           a[2] += double(fd * d[2] * e[2]);
@@ -427,9 +391,9 @@ public:
       for (std::size_t i = 0; i < n; ++i) {
         std::array<double, K> a{};
         for_each_bond<decltype(pv)::value, decltype(sc)::value>(
-            i, [&](std::size_t k, index_t, const T*, const T*, T l0, T l, T w) {
+            i, [&](std::size_t k, index_t, const T*, const T*, T l0, T, T s, T w) {
               std::array<double, K> b{};
-              g(i, k, double((l - l0) / l0), b);
+              g(i, k, double(s), b);
               for (int c = 0; c < K; ++c) a[std::size_t(c)] += b[std::size_t(c)] * double(l0) * double(w);
             });
         for (int c = 0; c < K; ++c) wi[i][std::size_t(c)] = 0.5 * a[std::size_t(c)] * double(m_state.volume[i]);
@@ -749,24 +713,22 @@ private:
     m_horizon.for_each_interior_bond([&](double, double, double, double beta) { vb += beta; });
     m_bulk_volume = T(vb * scene.node_volume());
     apply_precracks(scene);
-    // Stable time step (Silling & Askari 2005), with the bond weights in use.
-    m_dt_crit = std::numeric_limits<double>::infinity();
-    m_dt_crit_node = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      double k = 0.0;
-      const double c = double(m_laws[std::size_t(m_state.body[i])].max_stiffness());
-      for (index_t j : m_fam.row(i)) {
-        const double l = ref_length(i, j);
-        k += double(m_state.volume[std::size_t(j)]) * c * m_horizon.weight(l) * surface_factor(i, std::size_t(j)) / l;
-      }
-      if (k <= 0.0) continue;  // a node without bonds has no bond limit
-      const double dt = std::sqrt(2.0 * m_bodies[std::size_t(m_state.body[i])].material.rho / k);
-      if (dt < m_dt_crit) {
-        m_dt_crit = dt;
-        m_dt_crit_node = index_t(i);
-      }
-    }
-    if (!std::isfinite(m_dt_crit)) m_dt_crit = 1.0;  // no bonds at all: only contact limits dt
+    // Stable time step (Silling & Askari 2005, stable_step.hpp), with the
+    // bond weights in use.
+    const auto [dt_crit, dt_node] = detail::bond_stable_dt(
+        n,
+        [&](std::size_t i) {
+          double k = 0.0;
+          const double c = double(m_laws[std::size_t(m_state.body[i])].max_stiffness());
+          for (index_t j : m_fam.row(i)) {
+            const double l = ref_length(i, j);
+            k += double(m_state.volume[std::size_t(j)]) * c * m_horizon.weight(l) * surface_factor(i, std::size_t(j)) / l;
+          }
+          return k;
+        },
+        [&](std::size_t i) { return m_bodies[std::size_t(m_state.body[i])].material.rho; });
+    m_dt_crit = dt_crit;
+    m_dt_crit_node = dt_node;
     compute_forces();
   }
 
@@ -894,9 +856,9 @@ private:
     return w;
   }
 
-  // Calls f(k, j, xi, eta+xi, |xi|, |eta+xi|, weight) for each bond of i.
-  // The deformed bond is xi + (u_j - u_i): computed from displacements so
-  // that float keeps the stretch accurate far from the origin (docs/model.md 4).
+  // Calls f(k, j, xi, eta+xi, |xi|, |eta+xi|, stretch, weight) for each
+  // bond of i, with the bond loop's own kinematics (bond/kinematics.hpp):
+  // the stretch an observable sees is the one the force was computed from.
   template <bool PV, bool SC, class F>
   void for_each_bond(std::size_t i, F&& f) const {
     const T Xi = m_state.X.x[i], Yi = m_state.X.y[i], Zi = m_state.X.z[i];
@@ -904,23 +866,26 @@ private:
     for (offset_t kk = m_fam.offsets[i]; kk < m_fam.offsets[i + 1]; ++kk) {
       const std::size_t k = std::size_t(kk);
       const index_t j = m_fam.neighbors[k];
-      T e[3], l0;
+      const std::size_t js = std::size_t(j);
+      T e[3], l0, il0 = T(0);
       if (m_lattice) {  // the same xi as the bond loop (build_stencil)
         const LatticeBond b = lattice_offset(m_sid[k], T(m_h));
         e[0] = b.ex;
         e[1] = b.ey;
         e[2] = b.ez;
         l0 = m_stencil.l0[std::size_t(b.n2)];
+        il0 = m_stencil.il0[std::size_t(b.n2)];
       } else {
-        e[0] = m_state.X.x[std::size_t(j)] - Xi;
-        e[1] = m_state.X.y[std::size_t(j)] - Yi;
-        e[2] = m_state.X.z[std::size_t(j)] - Zi;
+        e[0] = m_state.X.x[js] - Xi;
+        e[1] = m_state.X.y[js] - Yi;
+        e[2] = m_state.X.z[js] - Zi;
         l0 = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
       }
-      const T d[3] = {e[0] + (m_state.u.x[std::size_t(j)] - ui), e[1] + (m_state.u.y[std::size_t(j)] - vi),
-                      e[2] + (m_state.u.z[std::size_t(j)] - wi)};
-      const T l = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-      f(k, j, e, d, l0, l, bond_weight<PV, SC>(i, j, l0));
+      T d[3];
+      const T l = detail::deformed_bond(e[0], e[1], e[2], ui, vi, wi, m_state.u.x[js], m_state.u.y[js],
+                                        m_state.u.z[js], d[0], d[1], d[2]);
+      const T s = m_lattice ? detail::lattice_stretch(l, il0) : detail::stretch(l, l0);
+      f(k, j, e, d, l0, l, s, bond_weight<PV, SC>(i, j, l0));
     }
   }
 
@@ -1024,9 +989,9 @@ private:
       auto bond_with = [&](offset_t k, T uxj, T uyj, T uzj, T vj, T fvj, T il0, T l0, T& ax, T& ay, T& az,
                            index_t& ni) {
         const LatticeBond b = lattice_offset(sid[k], hh);
-        const T dx = b.ex + (uxj - uxi), dy = b.ey + (uyj - uyi), dz = b.ez + (uzj - uzi);
-        const T l = std::sqrt(dx * dx + dy * dy + dz * dz);
-        const T fd = law.update(l * il0 - T(1), hist[k]);
+        T dx, dy, dz;
+        const T l = detail::deformed_bond(b.ex, b.ey, b.ez, uxi, uyi, uzi, uxj, uyj, uzj, dx, dy, dz);
+        const T fd = law.update(detail::lattice_stretch(l, il0), hist[k]);
         T w;
         if constexpr (PV || SC) w = bond_weight<PV, SC>(vj, fvi, fvj, l0);
         else w = vj;
@@ -1148,10 +1113,10 @@ private:
       for (offset_t k = off[i]; k < off[i + 1]; ++k) {
         const index_t j = nbr[k];
         const T ex = X[j] - Xi, ey = Y[j] - Yi, ez = Z[j] - Zi;
-        const T dx = ex + (ux[j] - uxi), dy = ey + (uy[j] - uyi), dz = ez + (uz[j] - uzi);
         const T l0 = std::sqrt(ex * ex + ey * ey + ez * ez);
-        const T l = std::sqrt(dx * dx + dy * dy + dz * dz);
-        const T fd = law.update((l - l0) / l0, hist[k]);
+        T dx, dy, dz;
+        const T l = detail::deformed_bond(ex, ey, ez, uxi, uyi, uzi, ux[j], uy[j], uz[j], dx, dy, dz);
+        const T fd = law.update(detail::stretch(l, l0), hist[k]);
         T w;
         if constexpr (PV || SC) w = bond_weight<PV, SC>(i, j, l0);
         else w = vol[j];

@@ -4,15 +4,19 @@
 /// history that survives every rebuild, rigid walls, free-node rotation.
 
 #include <pdem/concepts.hpp>
+#include <pdem/contact/config.hpp>
 #include <pdem/contact/no_contact.hpp>
 #include <pdem/contact/wall.hpp>
 #include <pdem/detail/dispatch.hpp>
+#include <pdem/detail/inline.hpp>
 #include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/rotation.hpp>
 #include <pdem/scene/scene.hpp>
+#include <pdem/search/cell_grid.hpp>
 #include <pdem/search/families.hpp>
+#include <pdem/stable_step.hpp>
 #include <pdem/types.hpp>
 
 #include <algorithm>
@@ -32,80 +36,7 @@
 #include <omp.h>
 #endif
 
-/// Keeps a function out of line and uncloned (GCC's IPA would otherwise
-/// specialise copies per call site): one compiled body for every caller.
-#ifndef PDEM_NOINLINE
-#if defined(__clang__)
-#define PDEM_NOINLINE [[gnu::noinline]]
-#elif defined(__GNUC__)
-#define PDEM_NOINLINE [[gnu::noipa]]
-#else
-#define PDEM_NOINLINE
-#endif
-#endif
-
-/// Inlines a lambda into each of its call sites (a lane body used by two
-/// vector loops, which the inliner would otherwise leave out of line).
-#ifndef PDEM_INLINE_LAMBDA
-#if defined(__GNUC__)
-#define PDEM_INLINE_LAMBDA __attribute__((always_inline))
-#else
-#define PDEM_INLINE_LAMBDA
-#endif
-#endif
-
 namespace pdem {
-
-/// Options of the contact stage (used only with an enabled contact law).
-struct ContactConfig {
-  /// Verlet skin as a fraction of h [-]: pairs closer than h (1 + skin) are
-  /// listed; the lists are rebuilt when some node (or wall) has moved more
-  /// than skin h / 2 since the last build.
-  double skin = 0.2;
-  /// Overlap, as a fraction of the node radius R = h/2, at which the Hertz
-  /// stiffness of the stable-step estimate is taken [-].
-  double dt_overlap = 0.05;
-  /// Only nodes that can touch something take part in detection: nodes with
-  /// fewer bonds than an interior node (within a horizon of a free
-  /// surface), nodes with a broken bond, and free nodes. false = every node
-  /// (same results, slower; for measuring the saving).
-  bool filter_candidates = true;
-  /// When a few nodes have moved skin h / 2 (or become candidates), re-list
-  /// only their rows instead of rebuilding every list. false = always a
-  /// full rebuild (same results, bitwise; for measuring the saving).
-  bool row_updates = true;
-
-  /// Throws pdem::InvalidArgument naming the first bad field.
-  void validate() const {
-    detail::require(std::isfinite(skin) && skin > 0.0 && skin <= 2.0, "ContactConfig.skin", skin,
-                    "must lie in (0, 2] (a fraction of h)");
-    detail::require(std::isfinite(dt_overlap) && dt_overlap > 0.0 && dt_overlap <= 1.0, "ContactConfig.dt_overlap",
-                    dt_overlap, "must lie in (0, 1] (a fraction of R)");
-  }
-};
-
-/// Why the contact lists were rebuilt, counted by cause.
-struct RebuildCauses {
-  long long requested = 0;      ///< first build, a new wall, Solver::rebuild_contacts()
-  long long wall = 0;           ///< a wall moved skin h / 2
-  long long new_candidate = 0;  ///< a node lost its first bond (it can now touch something)
-  long long moved = 0;          ///< a candidate node moved skin h / 2
-  /// Of all these, the rebuilds that re-listed only the rows of the nodes
-  /// that moved or became candidates (ContactConfig::row_updates).
-  long long row_updates = 0;
-};
-
-/// The limit that governs the solver's stable time step.
-enum class DtLimit {
-  bond,     ///< Silling & Askari (2005) bond limit
-  contact,  ///< Hertz-Mindlin contact stiffness at ContactConfig::dt_overlap
-  rayleigh  ///< Rayleigh time of a node sphere
-};
-
-/// Name of a DtLimit ("bond", "contact", "rayleigh").
-inline const char* to_string(DtLimit l) noexcept {
-  return l == DtLimit::bond ? "bond" : (l == DtLimit::contact ? "contact" : "rayleigh");
-}
 
 namespace detail {
 
@@ -781,55 +712,22 @@ private:
     return vec(s.X.x[i] + s.u.x[i], s.X.y[i] + s.u.y[i], s.X.z[i] + s.u.z[i]);
   }
 
-  // Contact limit of the time step: the stiffest mode of a node of class a
-  // in a simple cubic packing of nodes of class b (the worst b) that touches
-  // a rigid wall, all contacts at the reference overlap. Row-sum bounds of
-  // stiffness over mass, per mode (R^2 / I = 2.5 / m):
-  //   normal, along an axis:  bulk (2 + 2) Sn_ab / m_a, at the wall (Sn_w + 2 Sn_ab) / m_a;
-  //   tangential translation: bulk 4 St_ab / m_a,       at the wall (St_w + 2 St_ab) / m_a;
-  //   uniform spin (the 4 contacts in the plane of rotation slip by 2 R theta,
-  //   the highest mode of a chain: omega^2 = (St/m)(7 + 3 cos q), largest at q = 0):
-  //                           bulk 8 St_ab R^2 / I_a,   at the wall (St_w + 6 St_ab) R^2 / I_a.
-  // dt = 2/omega (sqrt(1 + zeta^2) - zeta) with the largest damping ratio.
-  // An isolated pair is less stiff (omega^2 = Sn/m*, or 7 St/m with
-  // rolling); estimating from it lets a frictional packing run at
-  // 2.4 / omega for its spin mode at 0.8 of the estimate (unstable).
-  // Spheres of their own radii: the same bounds for every distinct (class,
-  // radius, mass) of a node against the largest sphere of each class (the
-  // stiffest pair: R* grows with the partner's radius), at the reference
-  // overlap dt_overlap r of the node's own radius r. On a lattice there is
-  // one such node per class and the partner is its equal (R* = R / 2).
+  // The contact limits (detail::contact_stable_dt, stable_step.hpp) over
+  // every distinct (class, radius, mass) of a node.
   void stable_limits(const NodeState<T>& s) {
-    m_dt_contact = std::numeric_limits<double>::infinity();
-    m_dt_rayleigh = std::numeric_limits<double>::infinity();
     const std::size_t U = m_mats.size();
     std::vector<double> rmax_of(U, 0.0);
-    std::vector<std::tuple<int, double, double>> kinds;  // (class, radius, mass)
+    std::vector<ContactKind> kinds;
     for (std::size_t i = 0; i < m_radd.size(); ++i) {
       const std::size_t c = std::size_t(m_class[i]);
       rmax_of[c] = std::max(rmax_of[c], m_radd[i]);
       // On the lattice the mass in double, rho h^3, not its rounding to T.
-      kinds.emplace_back(int(c), m_radd[i], m_uniform ? m_mats[c].rho * (m_h * m_h * m_h) : double(s.mass[i]));
+      kinds.push_back({int(c), m_radd[i], m_uniform ? m_mats[c].rho * (m_h * m_h * m_h) : double(s.mass[i])});
     }
-    std::sort(kinds.begin(), kinds.end());
-    kinds.erase(std::unique(kinds.begin(), kinds.end()), kinds.end());
-    for (const auto& [a, R, ma] : kinds) {
-      const double dn = m_cfg.dt_overlap * R, Ia = 0.4 * ma * R * R;
-      const Material& mat = m_mats[std::size_t(a)];
-      m_dt_rayleigh = std::min(m_dt_rayleigh, double(m_law.rayleigh_dt(mat, R)));
-      const pair_type w = m_law.wall(mat, 0.0);
-      const double Snw = double(m_law.normal_stiffness(w, R, dn)), Stw = double(m_law.tangential_stiffness(w, R, dn));
-      for (std::size_t b = 0; b < U; ++b) {
-        if (rmax_of[b] <= 0.0) continue;  // a class without nodes
-        const pair_type& p = m_pairs[std::size_t(a) * U + b];
-        const double Rb = rmax_of[b], Rs = m_uniform ? 0.5 * R : R * Rb / (R + Rb);
-        const double Sn = double(m_law.normal_stiffness(p, Rs, dn)), St = double(m_law.tangential_stiffness(p, Rs, dn));
-        const double w2 = std::max({4.0 * Sn / ma, (Snw + 2.0 * Sn) / ma, 4.0 * St / ma, (Stw + 2.0 * St) / ma,
-                                    8.0 * St * R * R / Ia, (Stw + 6.0 * St) * R * R / Ia});
-        const double z = std::max(double(m_law.damping_ratio(p, 0.5 * ma)), double(m_law.damping_ratio(w, ma)));
-        m_dt_contact = std::min(m_dt_contact, 2.0 / std::sqrt(w2) * (std::sqrt(1.0 + z * z) - z));
-      }
-    }
+    const auto [dt_c, dt_r] = contact_stable_dt(m_law, m_mats, m_pairs, std::move(kinds), rmax_of,
+                                                m_cfg.dt_overlap, m_uniform);
+    m_dt_contact = dt_c;
+    m_dt_rayleigh = dt_r;
   }
 
   // ------------------------------------------------------------ detection
@@ -862,31 +760,29 @@ private:
     for (const WallData& w : m_walls)
       if ((w.disp - w.disp_build).squaredNorm() > half * half) return ++m_causes.wall, Rebuild::full;
     const std::size_t n = s.size();
-    int grow = 0;
-    if (m_cfg.filter_candidates) {
-      // A node that has just lost a bond becomes a candidate.
-#pragma omp parallel for if (n > detail::omp_min_items) schedule(static) reduction(| : grow)
-      for (std::size_t i = 0; i < n; ++i) grow |= (!m_is_cand[i] && candidate(fam, intact, i)) ? 1 : 0;
-    }
+    // One parallel pass each, collecting in node order: the nodes that have
+    // just lost a bond (new candidates), and the candidates past half of
+    // skin h / 2. A list is due when a node is new or one of the latter has
+    // gone past skin h / 2; the others past half of it are then re-listed
+    // too (the fast nodes are the same from one update to the next, and
+    // this halves the updates).
+    m_added.clear();
+    if (m_cfg.filter_candidates)
+      detail::collect_if(n, [&](std::size_t i) { return !m_is_cand[i] && candidate(fam, intact, i); }, m_added,
+                         m_collect);
     const std::size_t nc = m_cand.size();
     const T h2 = T(half * half);
-    int moved = 0;
-#pragma omp parallel for if (nc > detail::omp_min_items) schedule(static) reduction(| : moved)
-    for (std::size_t a = 0; a < nc; ++a) moved |= moved_off(s, std::size_t(m_cand[a]), h2) ? 1 : 0;
+    detail::collect_if(nc, [&](std::size_t a) { return moved_off(s, std::size_t(m_cand[a]), T(0.25) * h2); },
+                       m_moved, m_collect);
+    bool moved = false;
+    for (index_t& a : m_moved) {
+      moved = moved || moved_off(s, std::size_t(m_cand[std::size_t(a)]), h2);
+      a = m_cand[std::size_t(a)];
+    }
+    const bool grow = !m_added.empty();
     if (!grow && !moved) return Rebuild::none;
     grow ? ++m_causes.new_candidate : ++m_causes.moved;
-    // Which nodes (a rare, serial pass).
-    m_added.clear();
-    m_moved.clear();
-    if (grow)
-      for (std::size_t i = 0; i < n; ++i)
-        if (!m_is_cand[i] && candidate(fam, intact, i)) m_added.push_back(index_t(i));
-    // With the nodes that have gone past skin h / 2, those past half of it
-    // are re-listed too: the fast nodes are the same from one update to the
-    // next, and this halves the updates.
-    if (moved)
-      for (std::size_t a = 0; a < nc; ++a)
-        if (moved_off(s, std::size_t(m_cand[a]), T(0.25) * h2)) m_moved.push_back(m_cand[a]);
+    if (!moved) m_moved.clear();
     const std::size_t limit = std::max<std::size_t>(256, (nc + m_added.size()) / 32);
     if (!m_cfg.row_updates) return Rebuild::full;
     return m_fast.size() + m_added.size() + m_moved.size() > limit ? Rebuild::full : Rebuild::rows;
@@ -897,90 +793,6 @@ private:
             dz = s.X.z[i] + s.u.z[i] - m_x0.z[i];
     return !(dx * dx + dy * dy + dz * dz <= h2);
   }
-
-  // A cell grid of edge >= cut over node positions p(i) [m]: a dense grid
-  // (counting sort) when it is not much larger than the nodes, else sorted
-  // cell keys (fragments flying apart make the box huge but the occupied
-  // cells few). Positions outside the box of the build are clamped to its
-  // edge cells, which keeps neighbours in neighbouring cells.
-  struct Grid {
-    double lo[3] = {0, 0, 0};
-    long long dim[3] = {1, 1, 1};
-    double cut = 1.0;
-    bool dense = true;
-    std::vector<offset_t> start;  // dense: cell starts
-    std::vector<long long> skey;  // sparse: sorted keys of `node`
-    std::vector<index_t> node;    // node ids ordered by cell, then as given
-
-    long long cell(const double x[3]) const {
-      long long c[3];
-      for (int k = 0; k < 3; ++k)
-        c[k] = std::clamp((long long)std::floor((x[k] - lo[k]) / cut), 0LL, dim[k] - 1);
-      return c[0] + dim[0] * (c[1] + dim[1] * c[2]);
-    }
-    std::pair<std::size_t, std::size_t> range(long long q) const {
-      if (dense) return {std::size_t(start[std::size_t(q)]), std::size_t(start[std::size_t(q) + 1])};
-      const auto r = std::equal_range(skey.begin(), skey.end(), q);
-      return {std::size_t(r.first - skey.begin()), std::size_t(r.second - skey.begin())};
-    }
-    /// Builds over `nodes` (positions x(i) -> double[3]) with the box of
-    /// `box_nodes` (the sparse layout is forced with `sparse`).
-    template <class X>
-    void build(const std::vector<index_t>& nodes, X&& x, double edge, bool sparse, const Grid* box) {
-      cut = edge;
-      if (box) {
-        for (int k = 0; k < 3; ++k) lo[k] = box->lo[k], dim[k] = box->dim[k];
-      } else {
-        double hi[3] = {-1e300, -1e300, -1e300};
-        for (int k = 0; k < 3; ++k) lo[k] = 1e300;
-        for (index_t i : nodes) {
-          const auto p = x(i);
-          for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
-        }
-        for (int k = 0; k < 3; ++k)
-          dim[k] = nodes.empty() ? 1 : std::max(1LL, (long long)std::floor((hi[k] - lo[k]) / cut) + 1);
-      }
-      const double ncell = double(dim[0]) * double(dim[1]) * double(dim[2]);
-      dense = !sparse && ncell <= 8.0 * double(nodes.size()) + 4096.0;
-      const std::size_t m = nodes.size();
-      std::vector<long long> key(m);
-      for (std::size_t a = 0; a < m; ++a) {
-        const auto p = x(nodes[a]);
-        key[a] = cell(p.data());
-      }
-      node.resize(m);
-      start.clear();
-      skey.clear();
-      if (dense) {
-        start.assign(std::size_t(ncell) + 1, 0);
-        for (std::size_t a = 0; a < m; ++a) ++start[std::size_t(key[a]) + 1];
-        for (std::size_t q = 0; q + 1 < start.size(); ++q) start[q + 1] += start[q];
-        std::vector<offset_t> fill(start.begin(), start.end() - 1);
-        for (std::size_t a = 0; a < m; ++a) node[std::size_t(fill[std::size_t(key[a])]++)] = nodes[a];
-      } else {
-        std::vector<std::size_t> ord(m);
-        for (std::size_t a = 0; a < m; ++a) ord[a] = a;
-        std::sort(ord.begin(), ord.end(), [&](std::size_t p, std::size_t q) {
-          return key[p] != key[q] ? key[p] < key[q] : p < q;
-        });
-        skey.resize(m);
-        for (std::size_t a = 0; a < m; ++a) node[a] = nodes[ord[a]], skey[a] = key[ord[a]];
-      }
-    }
-    /// Calls f(j) for every listed node j in the cells around position x.
-    template <class F>
-    void visit(const double x[3], F&& f) const {
-      long long c[3];
-      for (int k = 0; k < 3; ++k)
-        c[k] = std::clamp((long long)std::floor((x[k] - lo[k]) / cut), 0LL, dim[k] - 1);
-      for (long long z = std::max(0LL, c[2] - 1); z <= std::min(dim[2] - 1, c[2] + 1); ++z)
-        for (long long y = std::max(0LL, c[1] - 1); y <= std::min(dim[1] - 1, c[1] + 1); ++y)
-          for (long long xx = std::max(0LL, c[0] - 1); xx <= std::min(dim[0] - 1, c[0] + 1); ++xx) {
-            const auto [e0, e1] = range(xx + dim[0] * (y + dim[1] * z));
-            for (std::size_t e = e0; e < e1; ++e) f(node[e]);
-          }
-    }
-  };
 
   // A pair is listed within r_i + r_j + skin h of each other (h (1 + skin)
   // for two lattice nodes); the grid's edge holds the largest such reach.
@@ -1107,7 +919,7 @@ private:
     }
     for (index_t i : upd) m_upd[std::size_t(i)] = 0;
     install_pairs(std::move(all));
-    for (WallData& w : m_walls) build_wall(w, false);
+    for (WallData& w : m_walls) update_wall(w, upd);
   }
 
   struct PairBlock {
@@ -1206,6 +1018,48 @@ private:
     for (std::size_t a = 0, q = 0; a < nodes.size() && q < w.nodes.size(); ++a) {
       while (q < w.nodes.size() && w.nodes[q] < nodes[a]) ++q;
       if (q < w.nodes.size() && w.nodes[q] == nodes[a]) set3(ft, a, get3(w.ft, q));
+    }
+    w.nodes = std::move(nodes);
+    w.ft = std::move(ft);
+    w.F.resize(w.nodes.size());
+    w.tq.resize(w.nodes.size());
+  }
+
+  // A row update's wall list: only the updated nodes' entries can change
+  // (every other candidate's x0 and the wall's build position are as they
+  // were), so they alone are re-tested and merged in: the list and
+  // histories build_wall(w, false) would give, without a pass over every
+  // candidate.
+  void update_wall(WallData& w, const std::vector<index_t>& upd) {
+    const Vec3d p = w.wall.point + w.disp_build, nrm = w.wall.normal;
+    const double skin = m_cfg.skin * m_h;
+    auto near = [&](index_t i) {
+      const auto x = x0d(i);
+      return (Vec3d(x[0], x[1], x[2]) - p).dot(nrm) < m_radd[std::size_t(i)] + skin;
+    };
+    const std::size_t m = w.nodes.size();
+    std::vector<index_t> nodes;
+    Field3<T> ft;
+    nodes.reserve(m + upd.size());
+    for (std::vector<T>* c : {&ft.x, &ft.y, &ft.z}) c->reserve(m + upd.size());
+    auto keep = [&](index_t i, const vec& f) {
+      nodes.push_back(i);
+      ft.x.push_back(f.x());
+      ft.y.push_back(f.y());
+      ft.z.push_back(f.z());
+    };
+    std::size_t q = 0, u = 0;
+    while (q < m || u < upd.size()) {
+      if (u < upd.size() && (q >= m || upd[u] <= w.nodes[q])) {
+        const index_t i = upd[u++];
+        const bool listed = q < m && w.nodes[q] == i;
+        const vec f = listed ? get3(w.ft, q) : vec::Zero();
+        if (listed) ++q;
+        if (near(i)) keep(i, f);
+      } else {
+        keep(w.nodes[q], get3(w.ft, q));
+        ++q;
+      }
     }
     w.nodes = std::move(nodes);
     w.ft = std::move(ft);
@@ -1316,11 +1170,12 @@ private:
   bool m_built = false;
   long long m_rebuilds = 0;
   RebuildCauses m_causes;
-  Grid m_grid;                        // candidates at their x0 of the last full build
-  Grid m_fast_grid;                   // m_fast at their x0
+  CellGrid m_grid;                    // candidates at their x0 of the last full build
+  CellGrid m_fast_grid;               // m_fast at their x0
   std::vector<index_t> m_fast;        // nodes re-listed since the last full build (x0 not in m_grid)
   std::vector<std::uint8_t> m_is_fast, m_upd;
   std::vector<index_t> m_moved, m_added;  // of the pending update_rows
+  std::vector<std::vector<index_t>> m_collect;  // detail::collect_if's per-block lists
   // node-node pairs
   std::vector<index_t> m_pi, m_pj;
   std::vector<offset_t> m_kij, m_kji;

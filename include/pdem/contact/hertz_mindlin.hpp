@@ -5,6 +5,7 @@
 
 #include <pdem/concepts.hpp>
 #include <pdem/contact/contact_terms.hpp>
+#include <pdem/detail/inline.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/scene/material.hpp>
 #include <pdem/types.hpp>
@@ -14,16 +15,6 @@
 #include <map>
 #include <mutex>
 #include <numbers>
-
-/// Forces inlining of a per-pair kernel into its loop (GCC, Clang): without
-/// it the contact law is a call per pair, its arguments spilled to memory.
-#ifndef PDEM_ALWAYS_INLINE
-#if defined(__GNUC__) || defined(__clang__)
-#define PDEM_ALWAYS_INLINE [[gnu::always_inline]] inline
-#else
-#define PDEM_ALWAYS_INLINE inline
-#endif
-#endif
 
 namespace pdem {
 namespace detail {

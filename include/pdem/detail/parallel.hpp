@@ -60,4 +60,24 @@ std::array<double, K> fixed_order_sums_keyed(std::size_t n, Key&& key, F&& f) {
   return s;
 }
 
+/// The i in [0, n) with pred(i), ascending, into `out` (cleared first):
+/// fixed blocks each fill their own list of `scratch` (kept between calls,
+/// so a call allocates only when a list outgrows what it held), joined in
+/// block order, so the list does not depend on the thread count.
+template <class Index, class Pred>
+void collect_if(std::size_t n, Pred&& pred, std::vector<Index>& out, std::vector<std::vector<Index>>& scratch) {
+  constexpr std::size_t B = 2048;
+  const std::size_t nb = (n + B - 1) / B;
+  if (scratch.size() < nb) scratch.resize(nb);
+#pragma omp parallel for if (n > omp_min_items) schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::vector<Index>& l = scratch[b];
+    l.clear();
+    for (std::size_t i = b * B; i < std::min(n, (b + 1) * B); ++i)
+      if (pred(i)) l.push_back(Index(i));
+  }
+  out.clear();
+  for (std::size_t b = 0; b < nb; ++b) out.insert(out.end(), scratch[b].begin(), scratch[b].end());
+}
+
 }  // namespace pdem::detail

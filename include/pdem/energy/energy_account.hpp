@@ -5,6 +5,7 @@
 /// and the residual that says how well the balance closes.
 
 #include <pdem/bond/bilinear_softening.hpp>
+#include <pdem/bond/kinematics.hpp>
 #include <pdem/contact/hertz_mindlin.hpp>
 #include <pdem/detail/parallel.hpp>
 #include <pdem/integrate/node_state.hpp>
@@ -440,7 +441,7 @@ private:
         const std::size_t j = std::size_t(fam.neighbors[k]);
         const Vec3d xi = st.X.get(j) - st.X.get(i), du = st.u.get(j) - st.u.get(i), dv = st.v.get(j) - st.v.get(i);
         const double l0 = xi.norm();
-        const double s1 = ((xi + du).norm() - l0) / l0, s0 = ((xi + du - dt * dv).norm() - l0) / l0;
+        const double s1 = detail::stretch((xi + du).norm(), l0), s0 = detail::stretch((xi + du - dt * dv).norm(), l0);
         acc[0] += 0.5 * break_dissipation(law, s0, s1) * l0 * s.reference_bond_weight(i, k) * double(st.volume[i]);
       }
     })[0];

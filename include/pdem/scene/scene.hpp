@@ -5,12 +5,13 @@
 #include <pdem/geometry/polygon.hpp>
 #include <pdem/geometry/shapes.hpp>
 #include <pdem/scene/material.hpp>
+#include <pdem/search/cell_grid.hpp>
 #include <pdem/types.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 namespace pdem {
@@ -176,30 +177,26 @@ private:
       }
       const Aabb grown{ob.bounds.lo - Vec3d::Constant(m_h), ob.bounds.hi + Vec3d::Constant(m_h)};
       if (!grown.overlaps(nb.bounds)) continue;
-      std::unordered_map<long long, std::vector<index_t>> cells;
-      auto key = [&](const Vec3d& p) {
-        const Vec3d q = (p - grown.lo) / m_h;
-        return (long long)(std::floor(q.x())) + 100003LL * ((long long)(std::floor(q.y())) + 100003LL * (long long)(std::floor(q.z())));
+      std::vector<index_t> ids(std::size_t(ob.count));
+      for (index_t k = 0; k < ob.count; ++k) ids[std::size_t(k)] = ob.first + k;
+      auto x = [this](index_t i) {
+        const std::size_t k = std::size_t(i);
+        return std::array<double, 3>{m_x[k], m_y[k], m_z[k]};
       };
-      for (index_t i = ob.first; i < ob.first + ob.count; ++i) cells[key(position(i))].push_back(i);
+      CellGrid grid;
+      grid.build(ids, x, m_h, false, nullptr);
       const double tol = m_h * (1.0 - 1e-9);
       for (index_t i = nb.first; i < nb.first + nb.count; ++i) {
-        const Vec3d p = position(i);
+        const Vec3d p = position(std::size_t(i));
         if (!grown.contains(p)) continue;
-        const Vec3d q = (p - grown.lo) / m_h;
-        const long long cx = (long long)std::floor(q.x()), cy = (long long)std::floor(q.y()), cz = (long long)std::floor(q.z());
-        for (long long dz = -1; dz <= 1; ++dz)
-          for (long long dy = -1; dy <= 1; ++dy)
-            for (long long dx = -1; dx <= 1; ++dx) {
-              auto it = cells.find((cx + dx) + 100003LL * ((cy + dy) + 100003LL * (cz + dz)));
-              if (it == cells.end()) continue;
-              for (index_t j : it->second)
-                if ((position(j) - p).norm() < tol)
-                  throw InvalidArgument("Scene.add_body(" + nb.name + ")", "overlaps body '" + ob.name + "'",
-                                        "node spheres at distance " + detail::to_text((position(j) - p).norm()) +
-                                            " m < h = " + detail::to_text(m_h) +
-                                            " m; bodies must not overlap (move them apart by at least h)");
-            }
+        const double pd[3] = {p.x(), p.y(), p.z()};
+        grid.visit(pd, [&](index_t j) {
+          const double d = (position(std::size_t(j)) - p).norm();
+          if (d < tol)
+            throw InvalidArgument("Scene.add_body(" + nb.name + ")", "overlaps body '" + ob.name + "'",
+                                  "node spheres at distance " + detail::to_text(d) + " m < h = " +
+                                      detail::to_text(m_h) + " m; bodies must not overlap (move them apart by at least h)");
+        });
       }
     }
   }
