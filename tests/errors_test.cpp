@@ -60,3 +60,24 @@ TEST_CASE("errors: a usage error names its option and is caught as std::invalid_
     CHECK(std::string(e.what()) == "option --rate = -1: must be > 0");
   }
 }
+
+TEST_CASE("errors: a Recorder column added after the first record is a pdem::InvalidArgument naming the column") {
+  pdem::Scene scene(1e-3);
+  scene.add_body(pdem::Box(pdem::Vec3d::Zero(), pdem::Vec3d::Constant(4e-3)), pdem::Material{}, "block");
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  const pdem::Solver<pdem::Pmb<double>> s(scene, pdem::Pmb<double>::from_material(4.5e6, 1.0, pdem::Horizon(1e-3)),
+                                          cfg);
+  const auto dir = std::filesystem::temp_directory_path() / "pdem_errors_recorder";
+  pdem::io::Recorder rec(s, dir, "run");
+  rec.add_column("before", [] { return 1.0; });
+  rec.record();
+  try {
+    rec.add_column("late", [] { return 2.0; });
+    FAIL("accepted a column after the first record");
+  } catch (const pdem::InvalidArgument& e) {
+    CHECK(e.parameter() == "io::Recorder.add_column");
+    CHECK(std::string(e.what()).find("late") != std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
+}

@@ -392,7 +392,7 @@ public:
 
   /// Loads the checkpoint into `s` (built from the restored options, walls
   /// added), cuts the tracked files back, and returns the record with the
-  /// driver's counters. Throws std::runtime_error saying why a checkpoint
+  /// driver's counters. Throws pdem::IoError saying why a checkpoint
   /// does not fit.
   template <class S>
   Record resume(S& s) {

@@ -1113,9 +1113,9 @@ private:
       for (offset_t k = off[i]; k < off[i + 1]; ++k) {
         const index_t j = nbr[k];
         const T ex = X[j] - Xi, ey = Y[j] - Yi, ez = Z[j] - Zi;
-        const T l0 = std::sqrt(ex * ex + ey * ey + ez * ez);
         T dx, dy, dz;
         const T l = detail::deformed_bond(ex, ey, ez, uxi, uyi, uzi, ux[j], uy[j], uz[j], dx, dy, dz);
+        const T l0 = std::sqrt(ex * ex + ey * ey + ez * ez);
         const T fd = law.update(detail::stretch(l, l0), hist[k]);
         T w;
         if constexpr (PV || SC) w = bond_weight<PV, SC>(i, j, l0);

@@ -64,7 +64,7 @@ public:
 
   /// Adds a user column to the CSV time series (before the first record()).
   void add_column(std::string name, std::function<double()> value) {
-    if (m_csv) throw std::logic_error("pdem::io::Recorder::add_column(\"" + name + "\"): add columns before the first record()");
+    if (m_csv) throw InvalidArgument("io::Recorder.add_column", name, "add columns before the first record()");
     m_columns.push_back(std::move(name));
     m_values.push_back(std::move(value));
   }
