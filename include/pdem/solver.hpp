@@ -10,6 +10,7 @@
 #include <pdem/contact/wall.hpp>
 #include <pdem/detail/dispatch.hpp>
 #include <pdem/detail/parallel.hpp>
+#include <pdem/detail/records.hpp>
 #include <pdem/energy/energy_account.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
@@ -659,11 +660,13 @@ public:
     const double nb = double(std::max<std::size_t>(1, m_fam.num_bonds()));
     return double(sizeof(index_t) + sizeof(history_type)) + double(sizeof(stencil_t) * m_sid.size()) / nb +
            double(sizeof(offset_t) * m_fam.offsets.size() +
-                  sizeof(T) * (m_stencil.l0.size() + m_stencil.il0.size())) / nb;
+                  sizeof(T) * (m_stencil.l0.size() + m_stencil.il0.size()) +
+                  sizeof(detail::Record4<T>) * (m_stencil.rec.size() + m_rec.size())) / nb;
   }
   /// How the lattice bond loop loads the neighbours' displacements and
-  /// volumes: "gather" (the vector loop's own loads) or "scalar" (scalar
-  /// loads into lane buffers); "none" before the first force evaluation
+  /// volumes: "gather" (the vector loop's own loads) or "scalar" (no gather
+  /// instruction: four-value records, loaded whole and transposed into lane
+  /// buffers); "none" before the first force evaluation
   /// and for a point set off the lattice. Timed per solver and machine, or
   /// forced by PDEM_BOND_LOADS (docs/performance.md).
   const char* bond_loads() const noexcept {
@@ -779,6 +782,15 @@ private:
     }
     m_sid = std::move(sid);
     m_lattice = true;
+    m_stencil.rec.assign(std::size_t(1) << 15, detail::Record4<T>{});
+    for (int a = -K; a <= K; ++a)
+      for (int b = -K; b <= K; ++b)
+        for (int c = -K; c <= K; ++c) {
+          const unsigned code = unsigned(a + stencil_bias) | unsigned(b + stencil_bias) << 5 |
+                                unsigned(c + stencil_bias) << 10;
+          const LatticeBond o = lattice_offset(code, T(1));
+          m_stencil.rec[code] = {{o.ex, o.ey, o.ez, m_stencil.il0[std::size_t(o.n2)]}};
+        }
   }
 
   // A bond's lattice offset unpacked (build_stencil): xi = h n [m] and |n|^2.
@@ -909,13 +921,34 @@ private:
   template <bool PV, bool SC>
   void bond_forces_lattice() {
     if (m_bond_loads == BondLoads::unset) choose_bond_loads<PV, SC>();
-    if (m_bond_loads == BondLoads::gather) bond_forces_lattice<PV, SC, true>(0, m_state.size(), true);
-    else bond_forces_lattice<PV, SC, false>(0, m_state.size(), true);
+    if (m_bond_loads == BondLoads::gather) {
+      bond_forces_lattice<PV, SC, true>(0, m_state.size(), true);
+    } else {
+      pack_records();
+      bond_forces_lattice<PV, SC, false>(0, m_state.size(), true);
+    }
   }
 
-  // The two lattice loops differ only in how they load u_j and V_j: the
-  // vector loop's own loads (AVX2/AVX-512 gathers where the compiler's
-  // tuning allows them) or scalar loads into lane buffers. Gathers are
+  // (u_x, u_y, u_z, V) of every node as one record, for the load variant
+  // without gathers (detail::transpose_records): n records of 32 bytes in
+  // double, written once per force evaluation and read about 110 times each.
+  void pack_records() {
+    const std::size_t n = m_state.size();
+    m_rec.resize(n);
+    const T* __restrict ux = m_state.u.x.data();
+    const T* __restrict uy = m_state.u.y.data();
+    const T* __restrict uz = m_state.u.z.data();
+    const T* __restrict vol = m_state.volume.data();
+    detail::Record4<T>* __restrict rec = m_rec.data();
+#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) rec[i] = {{ux[i], uy[i], uz[i], vol[i]}};
+  }
+
+  // The two lattice loops differ only in how they load xi, 1/|xi|, u_j and
+  // V_j: the vector loop's own loads (AVX2/AVX-512 gathers where the
+  // compiler's tuning allows them, scalar inserts where it does not), or
+  // whole records of four values, four records at a time, transposed into
+  // lane buffers (load_chunk; about 1.3x on Zen 3 in float). Gathers are
   // fast on some cores (Zen, Sapphire Rapids) and several times slower on
   // others (Skylake to Ice Lake with the 2023 Gather Data Sampling
   // microcode), which no compile-time flag can know. So each solver times
@@ -940,6 +973,7 @@ private:
     const auto h0 = m_hist.begin() + std::ptrdiff_t(m_fam.offsets[i0]),
                h1 = m_hist.begin() + std::ptrdiff_t(m_fam.offsets[i0 + rows]);
     const std::vector<history_type> saved(h0, h1);
+    pack_records();
     double best_g = std::numeric_limits<double>::infinity(), best_s = best_g;
     for (int rep = 0; rep < 3; ++rep) {
       best_g = std::min(best_g, detail::seconds([&] { bond_forces_lattice<PV, SC, true>(i0, i0 + rows, false); }));
@@ -966,6 +1000,8 @@ private:
     const T* __restrict uz = m_state.u.z.data();
     const T* __restrict vol = m_state.volume.data();
     const T* __restrict fvol = m_family_volume.data();
+    [[maybe_unused]] const detail::Record4<T>* __restrict rec = m_rec.data();
+    [[maybe_unused]] const detail::Record4<T>* __restrict srec = m_stencil.rec.data();
     const int* __restrict body = m_state.body.data();
     T* __restrict fx = m_state.f.x.data();
     T* __restrict fy = m_state.f.y.data();
@@ -986,11 +1022,12 @@ private:
       const T fvi = SC ? fvol[i] : T(0);
       // Adds bond k's force density times its weight to (ax, ay, az) and
       // counts it in ni when intact, from u_j, V_j, V_H,j, 1/|xi| and |xi|.
-      auto bond_with = [&](offset_t k, T uxj, T uyj, T uzj, T vj, T fvj, T il0, T l0, T& ax, T& ay, T& az,
-                           index_t& ni) {
-        const LatticeBond b = lattice_offset(sid[k], hh);
+      // The offset n = xi / h comes in lattice units, so that xi = n h is
+      // formed here in both load variants (and contracted alike).
+      auto bond_with = [&](offset_t k, T nx, T ny, T nz, T uxj, T uyj, T uzj, T vj, T fvj, T il0, T l0, T& ax, T& ay,
+                           T& az, index_t& ni) {
         T dx, dy, dz;
-        const T l = detail::deformed_bond(b.ex, b.ey, b.ez, uxi, uyi, uzi, uxj, uyj, uzj, dx, dy, dz);
+        const T l = detail::deformed_bond(nx * hh, ny * hh, nz * hh, uxi, uyi, uzi, uxj, uyj, uzj, dx, dy, dz);
         const T fd = law.update(detail::lattice_stretch(l, il0), hist[k]);
         T w;
         if constexpr (PV || SC) w = bond_weight<PV, SC>(vj, fvi, fvj, l0);
@@ -1003,8 +1040,9 @@ private:
       };
       auto bond = [&](offset_t k, T& ax, T& ay, T& az, index_t& ni) {
         const index_t j = nbr[k];
-        const int n2 = lattice_offset(sid[k], hh).n2;
-        bond_with(k, ux[j], uy[j], uz[j], vol[j], SC ? fvol[j] : T(0), til0[n2], PV ? tl0[n2] : T(0), ax, ay, az, ni);
+        const LatticeBond b = lattice_offset(sid[k], T(1));
+        bond_with(k, b.ex, b.ey, b.ez, ux[j], uy[j], uz[j], vol[j], SC ? fvol[j] : T(0), til0[b.n2],
+                  PV ? tl0[b.n2] : T(0), ax, ay, az, ni);
       };
       T ax = T(0), ay = T(0), az = T(0);
       index_t ni = 0;
@@ -1022,21 +1060,22 @@ private:
 #pragma omp simd
         for (int l = 0; l < rest; ++l) bond(k + l, lx[l], ly[l], lz[l], ln[l]);
       } else {
-        // Scalar loads of a chunk of bonds into lane buffers, then the
+        // Record loads of a chunk of bonds into lane buffers, then the
         // same lane arithmetic from contiguous data. A whole chunk is
         // loaded before its first batch is computed, so the stores have
         // reached the cache when the vector loads read them back (no
         // store-forwarding stall).
         for (; k < k1; k += chunk) {
           const int m = int(std::min<offset_t>(chunk, k1 - k));
-          alignas(64) T gx[chunk], gy[chunk], gz[chunk], gv[chunk], gf[chunk], gi[chunk], gl[chunk];
-          load_chunk<PV, SC>(nbr + k, sid + k, m, {ux, uy, uz, vol, fvol}, {til0, tl0}, {gx, gy, gz, gv, gf, gi, gl});
+          alignas(64) T ex[chunk], ey[chunk], ez[chunk], gi[chunk], gx[chunk], gy[chunk], gz[chunk], gv[chunk],
+              gf[chunk], gl[chunk];
+          load_chunk<PV, SC>(nbr + k, sid + k, m, rec, srec, fvol, tl0, {ex, ey, ez, gi, gx, gy, gz, gv, gf, gl});
           for (int q = 0; q < m; q += lanes) {
             const int w = std::min(lanes, m - q);
 #pragma omp simd
             for (int l = 0; l < w; ++l)
-              bond_with(k + q + l, gx[q + l], gy[q + l], gz[q + l], gv[q + l], gf[q + l], gi[q + l], gl[q + l], lx[l],
-                        ly[l], lz[l], ln[l]);
+              bond_with(k + q + l, ex[q + l], ey[q + l], ez[q + l], gx[q + l], gy[q + l], gz[q + l], gv[q + l],
+                        gf[q + l], gi[q + l], gl[q + l], lx[l], ly[l], lz[l], ln[l]);
           }
         }
       }
@@ -1057,24 +1096,31 @@ private:
     }
   }
 
-  // Scalar loads, for the bonds q < m of a chunk, of the neighbour's
-  // node[c][nbr[q]] (u_j, V_j and, with surface correction, V_H,j) and of
-  // the stencil's stencil[c][|n_q|^2] (1/|xi| and, with partial volumes,
-  // |xi|) into dst[.][q]. Out of line (one call per 64 bonds), so that the
-  // vector loop after it is compiled as in the gather variant.
+  // Loads, for the bonds q < m of a chunk, the stencil record of the
+  // bond's offset (xi and 1/|xi|; build_stencil) and the neighbour's record
+  // (u_j, V_j; pack_records), four records at a time by vector loads
+  // transposed into columns (detail::transpose_records), and with scalar
+  // loads V_H,j (surface correction) and |xi| (partial volumes). Out of
+  // line (one call per 64 bonds), so that the vector loop after it is
+  // compiled as in the gather variant.
   template <bool PV, bool SC, class Sid>
   [[gnu::noinline]] static void load_chunk(const index_t* __restrict nbr, const Sid* __restrict sid, int m,
-                                           std::array<const T*, 5> node, std::array<const T*, 2> stencil,
-                                           std::array<T*, 7> dst) noexcept {
-    for (int q = 0; q < m; ++q) {
-      index_t j = nbr[q];
-      int n2 = lattice_offset(sid[q], T(0)).n2;
-      detail::opaque(j);
-      detail::opaque(n2);
-      for (int c = 0; c < 4; ++c) dst[std::size_t(c)][q] = node[std::size_t(c)][j];
-      dst[4][q] = SC ? node[4][j] : T(0);
-      dst[5][q] = stencil[0][n2];
-      dst[6][q] = PV ? stencil[1][n2] : T(0);
+                                           const detail::Record4<T>* __restrict rec,
+                                           const detail::Record4<T>* __restrict srec, const T* __restrict fvol,
+                                           const T* __restrict tl0, std::array<T*, 10> dst) noexcept {
+    detail::transpose_records(srec, sid, m, dst[0], dst[1], dst[2], dst[3]);
+    detail::transpose_records(rec, nbr, m, dst[4], dst[5], dst[6], dst[7]);
+    if constexpr (SC || PV) {
+      for (int q = 0; q < m; ++q) {
+        index_t j = nbr[q];
+        int n2 = lattice_offset(sid[q], T(0)).n2;
+        detail::opaque(j);
+        detail::opaque(n2);
+        dst[8][q] = SC ? fvol[j] : T(0);
+        dst[9][q] = PV ? tl0[n2] : T(0);
+      }
+    } else {
+      for (int q = 0; q < m; ++q) dst[8][q] = dst[9][q] = T(0);
     }
   }
 
@@ -1189,6 +1235,9 @@ private:
   static constexpr int chunk = 4 * lanes;  // bonds loaded ahead by the loop without gathers
   struct StencilTable {
     std::vector<T> l0, il0;
+    // (n_x, n_y, n_z, 1/|xi|) by packed offset code, n = xi / h in lattice
+    // units (1 << 15 records, filled for the codes of the stencil).
+    std::vector<detail::Record4<T>> rec;
   };
   bool m_lattice = false;
   enum class BondLoads { unset, gather, scalar };
@@ -1196,6 +1245,7 @@ private:
   std::vector<stencil_t> m_sid;
   StencilTable m_stencil;
   std::vector<T> m_family_volume;
+  std::vector<detail::Record4<T>> m_rec;  // pack_records(), for the bond variant without gathers
   T m_bulk_volume = T(0);
   double m_dt = 0.0, m_dt_crit = 0.0, m_max_speed = 0.0;
   index_t m_dt_crit_node = 0;

@@ -238,3 +238,28 @@ TEST_CASE("contact loads: an unknown PDEM_CONTACT_LOADS is refused, naming the v
   CHECK_THROWS_WITH_AS(S(scene, pdem::Pmb<double>::from_material(1e7, 1e9, pdem::Horizon(h)), cfg),
                        doctest::Contains("PDEM_CONTACT_LOADS = fast"), pdem::InvalidArgument);
 }
+
+// detail::transpose_records, the scalar-load bond variant's loads: four
+// records at a time by vector loads and a transpose in registers (AVX in
+// double, SSE in float), the rest one value at a time. Oracle: the
+// definition, col[c][q] = rec[idx[q]].v[c], for every chunk length 0-13
+// (each remainder of 4) and scattered, repeated indices.
+TEST_CASE_TEMPLATE("transpose_records gives each record's fields in columns", T, float, double) {
+  std::mt19937 rng(7);
+  std::vector<pdem::detail::Record4<T>> rec(97);
+  for (std::size_t r = 0; r < rec.size(); ++r)
+    for (int c = 0; c < 4; ++c) rec[r].v[c] = T(1000 * r + c) + T(0.25);
+  std::uniform_int_distribution<int> pick(0, int(rec.size()) - 1);
+  for (int m = 0; m <= 13; ++m) {
+    std::vector<int> idx(std::size_t(m) + 1);
+    for (int& i : idx) i = pick(rng);
+    if (m > 2) idx[2] = idx[0];  // a neighbour twice in one chunk
+    std::vector<T> col[4];
+    for (auto& c : col) c.assign(std::size_t(m) + 1, T(-1));
+    pdem::detail::transpose_records(rec.data(), idx.data(), m, col[0].data(), col[1].data(), col[2].data(),
+                                    col[3].data());
+    for (int q = 0; q < m; ++q)
+      for (int c = 0; c < 4; ++c) CHECK(col[c][std::size_t(q)] == rec[std::size_t(idx[std::size_t(q)])].v[c]);
+    for (auto& c : col) CHECK(c[std::size_t(m)] == T(-1));  // nothing written past m
+  }
+}
