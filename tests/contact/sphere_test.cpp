@@ -62,6 +62,62 @@ TEST_CASE("add_sphere: one node of its own radius, volume 4/3 pi r^3, mass rho V
   CHECK(s.families().row(k).size() == 0);
 }
 
+TEST_CASE("add_sphere's overlap check (hashed) refuses exactly the spheres that overlap a node, as a check "
+          "against every node does, through growing radii and a lattice body added after the spheres") {
+  const double h = 1e-3;
+  Scene scene(h);
+  const Material m;
+  scene.add_body(Box(Vec3d(0, 0, 0), Vec3d(6 * h, 6 * h, 3 * h)), m, "slab");
+  // The oracle: the new sphere against every node of the scene.
+  auto overlaps = [&](const Vec3d& c, double r) {
+    for (std::size_t j = 0; j < scene.num_nodes(); ++j)
+      if ((scene.position(j) - c).norm() < (r + scene.radius()[j]) * (1.0 - 1e-9)) return true;
+    return false;
+  };
+  std::uint64_t state = 12345;
+  auto uniform = [&] {  // a small LCG: the test needs no distribution quality
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) * 0x1.0p-53;
+  };
+  int accepted = 0, refused = 0;
+  const int n = 1500;
+  for (int k = 0; k < n; ++k) {
+    // Radii from 0.2 h to 2.2 h, growing with k: the sphere hash is
+    // rebuilt with a larger edge several times on the way.
+    const double r = h * (0.2 + 2.0 * k / n);
+    const Vec3d c(h * (-4 + 14 * uniform()), h * (-4 + 14 * uniform()), h * (-4 + 12 * uniform()));
+    const bool expect = overlaps(c, r);
+    bool threw = false;
+    try {
+      scene.add_sphere(c, r, m);
+    } catch (const InvalidArgument&) {
+      threw = true;
+    }
+    CHECK(threw == expect);
+    (threw ? refused : accepted) += 1;
+  }
+  MESSAGE(accepted << " spheres accepted, " << refused << " refused");
+  CHECK(accepted > 50);
+  CHECK(refused > 50);
+  // A lattice body added after the spheres: refused iff one of its nodes
+  // overlaps a sphere (or the slab).
+  for (int k = 0; k < 40; ++k) {
+    const Vec3d lo(h * (-6 + 14 * uniform()), h * (-6 + 14 * uniform()), h * (-6 + 12 * uniform()));
+    const Box box(lo, lo + Vec3d(2 * h, 2 * h, 2 * h));
+    Scene probe(h);
+    probe.add_body(box, m, "probe");
+    bool expect = false;
+    for (std::size_t i = 0; i < probe.num_nodes() && !expect; ++i) expect = overlaps(probe.position(i), 0.5 * h);
+    bool threw = false;
+    try {
+      scene.add_body(box, m);
+    } catch (const InvalidArgument&) {
+      threw = true;
+    }
+    CHECK(threw == expect);
+  }
+}
+
 TEST_CASE("two spheres of different radii: max overlap, max force and duration within 1 % of Hertz theory with "
           "R* = r1 r2 / (r1 + r2) and m* = m1 m2 / (m1 + m2); elastic rebound; momentum conserved") {
   const pdem::test::ThreadCount one(1);
