@@ -216,9 +216,9 @@ private:
   // not a contact.
   void check_overlap(const Body& nb) const {
     if (!m_spheres.empty()) {  // its nodes against the spheres (hashed)
+      const std::string where = "Scene.add_body(" + nb.name + ")";
       for (index_t i = nb.first; i < nb.first + nb.count; ++i)
-        check_against(m_spheres, "Scene.add_body(" + nb.name + ")", position(std::size_t(i)), 0.5 * m_h,
-                      m_sphere_rmax);
+        check_against(m_spheres, where, position(std::size_t(i)), 0.5 * m_h, m_sphere_rmax);
     }
     for (const Body& ob : m_bodies) {
       if (ob.sphere) continue;
