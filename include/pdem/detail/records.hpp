@@ -1,9 +1,10 @@
 #pragma once
-/// Four-field node records and their transpose into columns: how the bond
-/// loop's load variant without gathers reads a neighbour's (u, V) with one
-/// vector load instead of four scalar ones (docs/performance.md, "One
-/// build, every x86 core"). Only data moves here, no arithmetic, so the
-/// SIMD and the scalar versions give the same bits.
+/// Four-value records and their transpose into columns: how the bond
+/// loop's load variant without gathers reads a neighbour's (u, V) and a
+/// bond offset's (n, 1/|xi|) with one vector load each instead of four
+/// scalar ones (docs/performance.md, "One build, every x86 core"). Only
+/// data moves here, no arithmetic, so the SIMD and the scalar copies give
+/// the same bits.
 
 #include <pdem/detail/inline.hpp>
 
@@ -24,14 +25,13 @@ struct alignas(4 * sizeof(T)) Record4 {
 
 /// For q < m: col[c][q] = rec[idx[q]].v[c], c = 0..3. With AVX (double) or
 /// SSE (float) four records are loaded whole and transposed in registers;
-/// otherwise, and for the last m % 4, one value at a time. PDEM_RECORDS_SCALAR
-/// defined before the include forces the scalar copy (tests compare the two).
+/// otherwise, and for the last m % 4, one value at a time
+/// (tests/solver/kernel_loads_test.cpp checks it against this definition).
 template <class T, class I>
 PDEM_ALWAYS_INLINE void transpose_records(const Record4<T>* __restrict rec, const I* __restrict idx, int m,
                                           T* __restrict c0, T* __restrict c1, T* __restrict c2,
                                           T* __restrict c3) noexcept {
   int q = 0;
-#if !defined(PDEM_RECORDS_SCALAR)
 #if defined(__AVX__)
   if constexpr (sizeof(T) == 8) {
     for (; q + 4 <= m; q += 4) {
@@ -62,7 +62,6 @@ PDEM_ALWAYS_INLINE void transpose_records(const Record4<T>* __restrict rec, cons
       _mm_storeu_ps(reinterpret_cast<float*>(c3 + q), d);
     }
   }
-#endif
 #endif
   for (; q < m; ++q) {
     const Record4<T>& r = rec[idx[q]];

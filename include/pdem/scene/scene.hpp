@@ -23,8 +23,11 @@ namespace detail {
 /// Node indices by cubic cell of a given edge, in a hash map, for the
 /// scene's overlap checks against DEM spheres: one query costs the cells
 /// within reach, whatever the number of nodes, so adding n spheres is O(n)
-/// (it was O(n^2): 128,000 spheres took 94 s, now 0.14 s). Cells whose keys collide
-/// share a bucket, which only adds candidates to a distance test.
+/// (it was O(n^2): 128,000 spheres took 94 s, now 0.14 s). Not CellGrid,
+/// which is built once over a fixed set of points: add_sphere checks each
+/// sphere against those before it, so this grid takes points one at a
+/// time. Cells whose keys collide share a bucket, which only adds
+/// candidates to a distance test.
 class PointHash {
 public:
   explicit PointHash(double edge = 1.0) : m_edge(edge) {}

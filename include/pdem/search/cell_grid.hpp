@@ -12,9 +12,11 @@
 
 namespace pdem {
 
-/// A cell grid of edge >= cut over point positions x(i) [m], the one grid
-/// of the library: the families (CellListSearch), the scene's overlap
-/// check and the contact lists (detail::ContactEngine). Dense (counting
+/// A cell grid of edge >= cut over point positions x(i) [m], the grid of
+/// every fixed point set in the library: the families (CellListSearch),
+/// the scene's overlap check between lattice bodies and the contact lists
+/// (detail::ContactEngine); Scene's checks against DEM spheres, which
+/// insert one point at a time, use detail::PointHash instead. Dense (counting
 /// sort) when it is not much larger than the points, else sorted cell keys
 /// (fragments flying apart make the box huge but the occupied cells few).
 /// Positions outside the box of the build are clamped to its edge cells,
