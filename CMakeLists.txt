@@ -96,8 +96,14 @@ add_library(pdem_sanitize INTERFACE)
 if(PDEM_SANITIZE)
   # -fno-sanitize-recover: UBSan otherwise prints and carries on, so a test
   # with undefined behaviour would still pass.
+  # -fno-sanitize=alignment: GCC 12's alignment check is two fifths of a
+  # test's compile time under ASan+UBSan at -O1 (contact_engine_test: 87 s
+  # with it, 57 s without). The one aligned access the kernels rely on,
+  # the records' _mm256_load_pd / _mm_load_ps (detail/records.hpp), faults
+  # in hardware when misaligned, with or without the check. Every other
+  # UBSan check stays on.
   target_compile_options(pdem_sanitize INTERFACE
-    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    -fsanitize=address,undefined -fno-sanitize=alignment -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(pdem_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
 

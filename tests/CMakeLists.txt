@@ -26,6 +26,17 @@ target_link_libraries(pdem_doctest_main
   PRIVATE pdem_warnings pdem_sanitize)
 target_compile_features(pdem_doctest_main PUBLIC cxx_std_20)
 
+# One precompiled header of doctest and <pdem/pdem.hpp> for the tests that
+# include the whole library: parsing them is a fifth of such a test's
+# compile time (contact_engine_test: -O2 17.6 -> 14.3 s; ASan+UBSan -O1
+# 57 -> 46 s). Tests that include single headers compile without it, so they
+# still check that those headers stand on their own.
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/pdem_test_pch.cpp" "// anchor of the tests' precompiled header\n")
+add_library(pdem_test_pch OBJECT "${CMAKE_CURRENT_BINARY_DIR}/pdem_test_pch.cpp")
+target_link_libraries(pdem_test_pch PRIVATE
+  pdem::pdem pdem_doctest_main doctest::doctest pdem_warnings pdem_sanitize)
+target_precompile_headers(pdem_test_pch PRIVATE <doctest/doctest.h> <pdem/pdem.hpp>)
+
 file(GLOB_RECURSE pdem_test_sources
   CONFIGURE_DEPENDS
   RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}"
@@ -55,6 +66,11 @@ foreach(pdem_src IN LISTS pdem_test_sources)
   # are the ones it compares.
   if(pdem_src STREQUAL "solver/kernel_loads_test.cpp")
     target_link_libraries(${pdem_name} PRIVATE pdem_native pdem_vector_math)
+  else()
+    file(READ "${pdem_src}" pdem_text)
+    if(pdem_text MATCHES "#include <pdem/pdem.hpp>")
+      target_precompile_headers(${pdem_name} REUSE_FROM pdem_test_pch)
+    endif()
   endif()
   # Tests run in build/tests/ and may write scratch files there.
   # OMP_WAIT_POLICY=PASSIVE: under `ctest -j2` two OpenMP tests share two

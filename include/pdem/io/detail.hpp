@@ -55,7 +55,13 @@ inline std::filesystem::path tmp_path(const std::filesystem::path& path)
 /// `'path'` for error messages.
 inline std::string quoted(const std::filesystem::path& path)
 {
-    return "'" + path.string() + "'";
+    // Appended, not "'" + path.string(): GCC 12 at -O3 warns that the
+    // prepend's memcpy bound may exceed the largest object (a false
+    // -Wstringop-overflow), which -Werror builds turn into an error.
+    std::string q(1, '\'');
+    q += path.string();
+    q += '\'';
+    return q;
 }
 
 /// The current errno as " (reason)", or nothing when errno is not set.
