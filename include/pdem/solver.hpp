@@ -111,9 +111,11 @@ public:
     detail::require(std::isfinite(cfg.max_speed) && cfg.max_speed >= 0.0, "SolverConfig.max_speed", cfg.max_speed,
                     "must be >= 0 (0 = automatic)");
     init_state(scene);
+    // The radii live in one place: the engine's, or here without contact.
     if constexpr (Contact::enabled)
       m_contact.init(m_state, m_bodies, m_h, m_horizon.interior_bonds(), m_cfg.contact, scene.radius());
-    m_radius = scene.radius();
+    else
+      m_radius = scene.radius();
     build_bonds(scene);
     set_time_step(cfg.dt);
     // Optional integrator capability: integrators that need the model (e.g.
@@ -439,7 +441,12 @@ public:
 
   /// Contact radius of each node [m]: h/2 for lattice nodes, a DEM
   /// sphere's own (Scene::add_sphere).
-  const std::vector<double>& radius() const noexcept { return m_radius; }
+  const std::vector<double>& radius() const noexcept {
+    if constexpr (Contact::enabled)
+      return m_contact.radius();
+    else
+      return m_radius;
+  }
 
   /// The contact law the solver evaluates (a copy of the one it was given).
   template <class C = Contact>
@@ -1254,7 +1261,7 @@ private:
   bool m_forces_stale = true;
   detail::EnergyLedger m_energy;
   // Contact stage state; an empty member (no storage) for NoContact.
-  std::vector<double> m_radius;  // contact radius per node [m]
+  std::vector<double> m_radius;  // contact radius per node [m] without contact (else the engine's)
   [[no_unique_address]] std::conditional_t<Contact::enabled, detail::ContactEngine<T, Contact>,
                                            detail::NoContactState> m_contact;
 };

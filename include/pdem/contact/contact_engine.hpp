@@ -81,6 +81,9 @@ public:
   /// An engine evaluating contacts with (a copy of) `law`.
   explicit ContactEngine(const Law& law) : m_law(law) {}
 
+  /// Contact radius of each node [m], as given to init().
+  const std::vector<double>& radius() const noexcept { return m_radd; }
+
   /// Sets up material tables, the stable-step limits and the node arrays.
   /// `radius` [m] is each node's contact radius (h/2 on the lattice).
   void init(const NodeState<T>& s, const std::vector<Body>& bodies, double h, int interior_bonds,
@@ -1004,15 +1007,19 @@ private:
   // of the last full build) than R + skin h, ascending, with the history of
   // nodes already listed carried over. `full`: the wall's build position is
   // its current one.
+  // Whether node i (at its x0) is within reach of wall w's list: closer to
+  // the plane at its build position than its radius plus the skin.
+  bool within_wall_reach(const WallData& w, index_t i) const {
+    const auto x = x0d(i);
+    return (Vec3d(x[0], x[1], x[2]) - (w.wall.point + w.disp_build)).dot(w.wall.normal) <
+           m_radd[std::size_t(i)] + m_cfg.skin * m_h;
+  }
+
   void build_wall(WallData& w, bool full) {
     if (full) w.disp_build = w.disp;
-    const Vec3d p = w.wall.point + w.disp_build, nrm = w.wall.normal;
-    const double skin = m_cfg.skin * m_h;
     std::vector<index_t> nodes;
-    for (index_t i : m_cand) {
-      const auto x = x0d(i);
-      if ((Vec3d(x[0], x[1], x[2]) - p).dot(nrm) < m_radd[std::size_t(i)] + skin) nodes.push_back(i);
-    }
+    for (index_t i : m_cand)
+      if (within_wall_reach(w, i)) nodes.push_back(i);
     Field3<T> ft;
     ft.resize(nodes.size());
     for (std::size_t a = 0, q = 0; a < nodes.size() && q < w.nodes.size(); ++a) {
@@ -1031,12 +1038,7 @@ private:
   // histories build_wall(w, false) would give, without a pass over every
   // candidate.
   void update_wall(WallData& w, const std::vector<index_t>& upd) {
-    const Vec3d p = w.wall.point + w.disp_build, nrm = w.wall.normal;
-    const double skin = m_cfg.skin * m_h;
-    auto near = [&](index_t i) {
-      const auto x = x0d(i);
-      return (Vec3d(x[0], x[1], x[2]) - p).dot(nrm) < m_radd[std::size_t(i)] + skin;
-    };
+    auto near = [&](index_t i) { return within_wall_reach(w, i); };
     const std::size_t m = w.nodes.size();
     std::vector<index_t> nodes;
     Field3<T> ft;
