@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <tuple>
 #include <limits>
 #include <map>
@@ -117,6 +118,17 @@ struct LinearSpringDashpot {
   double tangential_stiffness(const Pair& p, double, double) const { return double(p.kt); }
   double damping_ratio(const Pair& p, double ms) const { return double(p.cn) / (2.0 * std::sqrt(double(p.kn) * ms)); }
   double rayleigh_dt(const pdem::Material&, double) const { return std::numeric_limits<double>::infinity(); }
+  /// Its constants, for the checkpoint's model fingerprint (optional).
+  std::vector<double> parameters() const {
+    std::vector<double> v;
+    auto add = [&v](const Pair& p) { v.insert(v.end(), {double(p.kn), double(p.cn), double(p.kt), double(p.ct), double(p.mu)}); };
+    add(base);
+    for (const auto& [groups, p] : by_group) {
+      v.insert(v.end(), {double(groups.first), double(groups.second)});
+      add(p);
+    }
+    return v;
+  }
 };
 
 /// Velocity Verlet whose rotation hooks leave the free nodes unturned: a
@@ -295,6 +307,27 @@ TEST_CASE("a user's contact law: a linear spring-dashpot with its own kn, cn, mu
     CHECK(e == doctest::Approx(e0).epsilon(0.01));
     CHECK(tc == doctest::Approx(tc0).epsilon(0.03));
   }
+}
+
+TEST_CASE("a user's contact law's parameters(): a checkpoint written under other constants is refused") {
+  using S = pdem::Solver<pdem::Pmb<double>, user::LinearSpringDashpot<double>>;
+  pdem::Scene scene(h);
+  scene.add_sphere(Vec3d::Zero(), 0.5 * h, pdem::Material{}, "a");
+  scene.add_sphere(Vec3d(1.2 * h, 0, 0), 0.5 * h, pdem::Material{}, "b");
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  const auto bond = pdem::Pmb<double>::from_material(E, 1e9, pdem::Horizon(h));
+  user::LinearSpringDashpot<double> soft, stiff;
+  soft.base.kn = 1.0e3;
+  stiff.base.kn = 2.0e3;
+  const auto file = std::filesystem::temp_directory_path() / "pdem_concepts_test_contact.ckpt";
+  S a(scene, bond, soft, cfg);
+  a.step();
+  pdem::io::save_checkpoint(a, file);
+  S same(scene, bond, soft, cfg);
+  CHECK_NOTHROW(pdem::io::load_checkpoint(same, file));
+  S other(scene, bond, stiff, cfg);
+  CHECK_THROWS_WITH_AS(pdem::io::load_checkpoint(other, file), doctest::Contains("other physics"), pdem::IoError);
 }
 
 TEST_CASE("a user's rotation update: a sphere sliding on a frictional wall rolls away at 5/7 of its speed, or "

@@ -25,6 +25,10 @@ struct Material;
 ///   so the bond loops skip the rows of nodes whose bonds are all broken;
 /// - `law.max_stiffness()`: largest tangent micromodulus [N/m^6], for the
 ///   stable time step; `law.horizon()`: the delta [m] it was calibrated for.
+///
+/// Optional: `law.parameters()`, a range of doubles (its constants): they
+/// enter the checkpoint's model fingerprint, so that a run is not resumed
+/// under other constants (io/checkpoint.hpp). A contact law may have it too.
 template <class L>
 concept BondLaw = requires(const L& law, typename L::scalar_type s, typename L::history_type& h,
                            typename L::history_type hc) {

@@ -9,6 +9,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
 
 namespace {
 
@@ -136,6 +139,58 @@ TEST_CASE("checkpoint: a corrupt, truncated or foreign checkpoint is rejected wi
     expect(ff, "precision");
   }
   SUBCASE("missing file") { expect(scratch("does-not-exist.ckpt"), "cannot open"); }
+  SUBCASE("other law constants") {
+    // The same scene under a bond law of another strength.
+    S c(scene, Law::from_material(4.5e6, 20e3, 12.0, pdem::Horizon(h), pdem::SofteningRule::paper));
+    const auto fl = scratch("other_law.ckpt");
+    pdem::io::save_checkpoint(c, fl);
+    expect(fl, "other physics");
+  }
+  SUBCASE("another density") {
+    pdem::Scene dense(h);
+    pdem::Material m;
+    m.rho = 2000.0;
+    dense.add_body(pdem::Box({0, 0, 0}, {0.05, 0.02, 0.02}), m, "bar");
+    S c(dense, law);
+    const auto fd = scratch("dense.ckpt");
+    pdem::io::save_checkpoint(c, fd);
+    expect(fd, "other physics");
+  }
+}
+
+TEST_CASE("checkpoint: format 2 (no model fingerprint) is still read, and resumes bitwise") {
+  const double h = 0.05 / 12;
+  const auto scene = bar_scene(h);
+  const auto law = Law::from_material(4.5e6, 18e3, 12.0, pdem::Horizon(h), pdem::SofteningRule::paper);
+  S a(scene, law);
+  load_bar(a);
+  a.run(50);
+  const auto file3 = scratch("format3.ckpt");
+  pdem::io::save_checkpoint(a, file3, "user");
+  // Format 2 is format 3 without the model fingerprint (8 bytes after the
+  // magic, the scalar size and the scene fingerprint), under its own magic
+  // and checksum.
+  std::vector<char> buf;
+  {
+    std::ifstream in(file3, std::ios::binary);
+    buf.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  REQUIRE(std::memcmp(buf.data(), "PDEMCKP3", 8) == 0);
+  buf.erase(buf.begin() + 8 + 4 + 8, buf.begin() + 8 + 4 + 8 + 8);
+  buf[7] = '2';
+  pdem::io::detail::Fnv1a sum;
+  sum.add(buf.data(), buf.size() - 8);
+  std::memcpy(buf.data() + buf.size() - 8, &sum.h, 8);
+  const auto file2 = scratch("format2.ckpt");
+  std::ofstream(file2, std::ios::binary).write(buf.data(), std::streamsize(buf.size()));
+
+  a.run(100);
+  S b(scene, law);
+  load_bar(b);
+  CHECK(pdem::io::load_checkpoint(b, file2) == "user");
+  CHECK(b.step_count() == 50);
+  b.run(100);
+  check_same_state(a, b);
 }
 
 TEST_CASE("checkpoint: an adaptive dynamic relaxation run resumes bitwise (the fictitious dynamics is saved)") {

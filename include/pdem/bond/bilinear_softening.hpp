@@ -6,6 +6,7 @@
 #include <pdem/bond/micromodulus.hpp>
 #include <pdem/concepts.hpp>
 
+#include <array>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -141,6 +142,8 @@ private:
 
 public:
   double horizon() const noexcept { return delta; }
+  /// The law's constants, for the checkpoint's model fingerprint.
+  std::array<double, 4> parameters() const noexcept { return {double(c), double(s1), double(sc), delta}; }
 };
 
 static_assert(BondLaw<BilinearSoftening<double>>);

@@ -4,6 +4,7 @@
 #include <pdem/bond/micromodulus.hpp>
 #include <pdem/concepts.hpp>
 
+#include <array>
 #include <cstdint>
 
 namespace pdem {
@@ -56,6 +57,8 @@ struct Pmb {
   /// Largest tangent micromodulus [N/m^6] (for the stable time step).
   T max_stiffness() const noexcept { return c; }
   double horizon() const noexcept { return delta; }
+  /// The law's constants, for the checkpoint's model fingerprint.
+  std::array<double, 3> parameters() const noexcept { return {double(c), double(s0), delta}; }
 };
 
 static_assert(BondLaw<Pmb<double>>);

@@ -91,11 +91,14 @@ private:
   std::size_t m_pos = 0;
 };
 
-/// Format 2: ... state ..., user bytes, their length (u64), checksum (u64).
-/// The length follows the user bytes, so read_checkpoint_user() finds them
-/// from the end of the file without a solver. Format 1 (before 0.1.x) held
-/// the length before the user bytes.
-inline constexpr char checkpoint_magic[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', '2'};
+/// Format 3: magic, scalar size, scene fingerprint, model fingerprint, ...
+/// state ..., user bytes, their length (u64), checksum (u64). The length
+/// follows the user bytes, so read_checkpoint_user() finds them from the
+/// end of the file without a solver. Format 2 had no model fingerprint (it
+/// is still read, without that check); format 1 (before 0.1.x) held the
+/// length before the user bytes.
+inline constexpr char checkpoint_magic[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', '3'};
+inline constexpr char checkpoint_magic_v2[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', '2'};
 inline constexpr char checkpoint_magic_v1[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', '1'};
 
 /// The whole file `path`, its magic and checksum verified: the one place a
@@ -108,8 +111,9 @@ inline std::vector<char> read_verified(const std::filesystem::path& path) {
   std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::size_t m = sizeof checkpoint_magic;
   if (buf.size() >= m && std::memcmp(buf.data(), checkpoint_magic_v1, m) == 0)
-    throw IoError(p, "pdem: checkpoint '" + p + "' is in format 1 (an older pdem); this pdem reads format 2");
-  if (buf.size() < m + 16 || std::memcmp(buf.data(), checkpoint_magic, m) != 0)
+    throw IoError(p, "pdem: checkpoint '" + p + "' is in format 1 (an older pdem); this pdem reads formats 2 and 3");
+  if (buf.size() < m + 16 ||
+      (std::memcmp(buf.data(), checkpoint_magic, m) != 0 && std::memcmp(buf.data(), checkpoint_magic_v2, m) != 0))
     throw IoError(p, "pdem: '" + p + "' is not a pdem checkpoint (bad magic)");
   Fnv1a sum;
   sum.add(buf.data(), buf.size() - 8);
@@ -146,6 +150,33 @@ std::uint64_t scene_fingerprint(const S& s) {
   return f.h;
 }
 
+/// Hash of the physics the state evolves under: node masses, contact radii,
+/// each body's material, and the parameters of the bond laws and of the
+/// contact law where they list them (an optional `parameters()` returning
+/// doubles, concepts.hpp). A run resumed under other physics would go on,
+/// silently, as another run; the check refuses it.
+template <class S>
+std::uint64_t model_fingerprint(const S& s) {
+  Fnv1a f;
+  const auto& st = s.state();
+  f.add(st.mass.data(), st.mass.size() * sizeof(st.mass[0]));
+  f.add(s.radius().data(), s.radius().size() * sizeof(double));
+  for (const auto& b : s.bodies()) {
+    const auto& m = b.material;
+    const double v[] = {m.E, m.rho, m.nu, m.restitution, m.friction, double(m.group)};
+    f.add(v, sizeof v);
+  }
+  auto add_parameters = [&f](const auto& law) {
+    if constexpr (requires { law.parameters(); })
+      for (const double p : law.parameters()) f.add(&p, sizeof p);
+  };
+  for (const auto& law : s.laws()) add_parameters(law);
+  if constexpr (requires { S::contact_type::enabled; }) {
+    if constexpr (S::contact_type::enabled) add_parameters(s.contact_law());
+  }
+  return f.h;
+}
+
 }  // namespace detail
 
 /// Writes the full state of solver `s` to `path` atomically (a temporary
@@ -161,6 +192,7 @@ void save_checkpoint(const S& s, const std::filesystem::path& path, const std::s
   out.raw(detail::checkpoint_magic, sizeof detail::checkpoint_magic);
   out.pod(std::uint32_t(sizeof(typename S::scalar_type)));
   out.pod(detail::scene_fingerprint(s));
+  out.pod(detail::model_fingerprint(s));
   out.pod(std::int64_t(s.step_count()));
   out.pod(s.time());
   out.pod(s.dt());
@@ -209,6 +241,10 @@ std::string load_checkpoint(S& s, const std::filesystem::path& path) {
     throw IoError(p, "pdem: checkpoint '" + p +
                              "' belongs to another scene (node positions or families differ: other resolution, "
                              "geometry or horizon?)");
+  if (std::memcmp(magic, detail::checkpoint_magic, 8) == 0 && r.pod<std::uint64_t>() != detail::model_fingerprint(s))
+    throw IoError(p, "pdem: checkpoint '" + p +
+                             "' was written under other physics: the node masses, contact radii, body materials or "
+                             "law parameters differ from this solver's (other density, material or law?)");
   const auto step = r.pod<std::int64_t>();
   const auto time = r.pod<double>();
   const auto dt = r.pod<double>();
