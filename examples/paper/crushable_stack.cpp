@@ -40,10 +40,8 @@
 #include <pdem/pdem.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <string>
 #include <utility>
 #include <vector>
@@ -82,7 +80,7 @@ OptionValues stack_option_values(const StackOptions& o) {
 template <class T, class Integ>
 int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* argv) {
   using S = Solver<BilinearSoftening<T>, HertzMindlin<T>, CellListSearch, Integ>;
-  const auto t_start = std::chrono::steady_clock::now();
+  WallClock clock;
   const int threads = set_threads(o.run.threads);
   const auto out = prepare_output_dir(o.run.out);
 
@@ -93,12 +91,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   const double h = g.h(), D = g.diameter;
   const auto law = make_law<T>(o.run.mat, h);
 
-  SolverConfig cfg;
-  cfg.gravity = Vec3d(0.0, 0.0, -9.81);
-  cfg.dt = o.run.dt_given ? o.run.dt : 0.0;
-  cfg.dt_safety = o.run.dt_safety;
-  cfg.contact.skin = o.run.skin;
-  cfg.contact.row_updates = o.run.contact_updates == "rows";
+  const SolverConfig cfg = solver_config(o.run);
   S s(st.scene, law, cfg, {}, integ);
   const int bottom = s.add_wall(Wall{.point = Vec3d(0.0, 0.0, st.lower_wall_z()),
                                      .normal = Vec3d(0.0, 0.0, 1.0),
@@ -155,7 +148,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   // wall_force.csv) and --resume, which appends to the outputs.
   Checkpointer ck("crushable_stack", o.restart, out, stack_option_values(o), argv[0]);
   ck.track_file(out / "wall_force.csv");
-  const Record resumed = ck.resuming() ? ck.resume(s) : Record();
+  if (ck.resuming()) ck.resume(s);
 
   io::Recorder<S> rec(s, out, "stack", ck.resuming());
   rec.add_column("wall_displacement_m", displacement);
@@ -166,9 +159,13 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   for (const auto& b : bodies) cols.push_back("broken_fraction_" + b.name);
   for (const auto& b : bodies) cols.push_back("core_broken_fraction_" + b.name);
   cols.insert(cols.end(), {"kinetic_energy_J", "time_s", "contacts"});
+  // Every variable the loop below carries from one step to the next is
+  // kept in the checkpoints (ck.keep), or a resumed run would differ.
   EnergyWatch energy;
   // Phases of the run: no disc cracked yet, some cracked, all three cracked.
   PhaseCosts phases({"intact", "cracking", "rubble"});
+  ck.keep("energy_watch", energy);
+  ck.keep("phase_costs", phases);
   io::CsvSeries curve(out / "wall_force.csv", with_energy_columns(s, cols),
                       ck.resuming() ? io::CsvSeries::Mode::append : io::CsvSeries::Mode::truncate);
   auto curve_row = [&](bool energy_now) {
@@ -179,26 +176,14 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
     curve.row(std::span<const double>(energy.row(s, r, energy_now)));
   };
 
-  const auto section_nodes = mid_plane_nodes(s, 0.0);
-  const Window frame{-1.6 * D, 1.6 * D, -0.1 * D, 3.1 * D};  // section images: the stack and its surroundings
+  const auto section_nodes = io::mid_plane_nodes(s, 0.0);
+  const io::Window frame{-1.6 * D, 1.6 * D, -0.1 * D, 3.1 * D};  // section images: the stack and its surroundings
   std::vector<Json> snap_list;
+  keep_jsons(ck, "snapshots", snap_list);
   auto snapshot = [&](const std::string& tag, const std::string& title) {
-    const auto file = rec.snapshot(tag);
-    const auto png = out / ("damage_" + tag + ".png");
-    write_section_png(png, take_section(s, section_nodes, s.damage(), frame), title, "damage [-]", 0.0, 1.0, h);
-    const auto soft_png = out / ("softening_" + tag + ".png");
-    write_section_png(soft_png, take_section(s, section_nodes, observe::mean_bond_damage(s), frame),
-                      "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
-                      h);
-    Json e = Json::object();
-    e["tag"] = tag;
+    Json e = damage_snapshot(rec, s, out, tag, title, section_nodes, frame, h);
     e["wall_displacement_m"] = displacement();
     e["top_wall_force_N"] = top_force();
-    e["time_s"] = s.time();
-    e["step"] = s.step_count();
-    e["vtu"] = file.filename().string();
-    e["png"] = png.filename().string();
-    e["png_softening"] = soft_png.filename().string();
     snap_list.push_back(e);
   };
 
@@ -207,30 +192,42 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   int first_cracked = -1, first_damaged = -1;
   // Rolling snapshot before the first crack: written every roll_every steps
   // while no disc has cracked; the last one is the state "just before".
-  Section before_xx, before_yy, before_phi;
+  io::Section before_xx, before_yy, before_phi;
   double before_disp = NAN, before_time = NAN;
   long long before_step = -1;
+  ck.keep("crack_disp", crack_disp);
+  ck.keep("first_break_disp", first_break_disp);
+  ck.keep("damage_disp", damage_disp);
+  ck.keep("first_cracked", first_cracked);
+  ck.keep("first_damaged", first_damaged);
+  keep_section(ck, "before_xx", before_xx);
+  keep_section(ck, "before_yy", before_yy);
+  keep_section(ck, "before_phi", before_phi);
+  ck.keep("before_disp", before_disp);
+  ck.keep("before_time", before_time);
+  ck.keep("before_step", before_step);
   auto roll = [&] {
     replace_snapshot(s, out, "before_crack", "state");
     const auto sig = s.stress();
-    before_xx = take_section(s, section_nodes, sig[0], frame);
-    before_yy = take_section(s, section_nodes, sig[1], frame);
-    before_phi = take_section(s, section_nodes, s.damage(), frame);
+    before_xx = io::take_section(s, section_nodes, sig[0], frame);
+    before_yy = io::take_section(s, section_nodes, sig[1], frame);
+    before_phi = io::take_section(s, section_nodes, s.damage(), frame);
     before_disp = displacement();
     before_time = s.time();
     before_step = s.step_count();
   };
 
-  const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  auto wall_time = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  clock.setup_done();
   double peak_force = 0.0, peak_force_disp = 0.0;
+  ck.keep("peak_force", peak_force);
+  ck.keep("peak_force_disp", peak_force_disp);
 
   auto write_summary = [&](const std::string& status) {
-    Json j = Json::object();
-    j["scene"] = "crushable_stack";
-    j["status"] = status;
-    j["pdem_version"] = version_string;
-    j["command"] = command_line(argc, argv);
+    Json p = parameters_json(o.run, law, h, dt, s.stable_dt(), threads);
+    p["travel_m"] = o.travel;
+    p["damping"] = o.damping;
+    Json j = run_summary("crushable_stack", status, argc, argv, g.resolution, s, n_steps, clock, p,
+                         energy.json(s, s.energy_account()));
     Json crack = Json::object();
     crack["definition"] = "an object cracks when the broken-bond fraction of its core (nodes within D/4 of its "
                             "centre height, away from the contacts) first exceeds crack_threshold";
@@ -275,23 +272,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
     j["before_first_crack"] = before;
     j["peak_wall_force_N"] = peak_force;
     j["wall_displacement_at_peak_force_m"] = peak_force_disp;
-    j["resolution"] = g.resolution;
-    j["nodes"] = s.num_nodes();
-    j["bonds"] = s.num_bonds();
-    j["steps"] = s.step_count();
-    j["steps_planned"] = n_steps;
     j["phase_costs"] = phases.json();
-    j["contact_rebuilds"] = s.contact_rebuilds();  // of this process (a resumed run counts from the resume)
-    {
-      const RebuildCauses c = s.contact_rebuild_causes();
-      j["contact_rebuild_causes"] = Json{{"requested", c.requested}, {"wall", c.wall}, {"new_candidate", c.new_candidate},
-                                         {"moved", c.moved},
-                                         {"of_which_row_updates", c.row_updates}};
-    }
-    j["simulated_time_s"] = s.time();
-    j["wall_time_s"] = wall_time();
-    j["setup_time_s"] = setup_s;
-    j["cpu_time_s"] = double(std::clock()) / CLOCKS_PER_SEC;  // all threads; wall time >> cpu time / threads means a shared machine
     Json geo = Json::object();
     geo["diameter_m"] = D;
     geo["thickness_m"] = g.thickness;
@@ -306,19 +287,9 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
     // summary must not change the run.
     geo["mid_plane_y_m"] = section_nodes.empty() ? 0.0 : double(std::as_const(s).state().X.y[section_nodes.front()]);
     j["geometry"] = geo;
-    Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
-    p["travel_m"] = o.travel;
-    p["damping"] = o.damping;
-    p["micromodulus_N_per_m6"] = double(law.c);
-    p["s1"] = double(law.s1);
-    p["sc"] = double(law.sc);
-    j["parameters"] = p;
     j["snapshots"] = Json(snap_list);
-    j["energy"] = energy.json(s, s.energy_account());
-    Json paper = Json::object();
-    paper["crack_order"] = Json::array({"lower", "upper", "middle"});
-    paper["middle_cracks_from_wall_displacement_m"] = 0.040;
-    j["paper"] = paper;
+    j["paper"] = Json{{"crack_order", Json::array({"lower", "upper", "middle"})},
+                      {"middle_cracks_from_wall_displacement_m", 0.040}};
     save_json(j, out / "summary.json");
   };
 
@@ -332,49 +303,11 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   }
 
   std::size_t next_target = 0;
-  // What the outputs still to come depend on, saved with each checkpoint:
-  // every variable the loop below carries from one step to the next must
-  // be saved here and restored below, or a resumed run differs.
-  auto save_counters = [&](Record& r) {
-    r.put_int("next_target", (long long)next_target);
-    r.put_jsons("snapshots", snap_list);
-    r.put_numbers("crack_disp", crack_disp);
-    r.put_numbers("first_break_disp", first_break_disp);
-    r.put_int("first_cracked", first_cracked);
-    r.put_numbers("damage_disp", damage_disp);
-    r.put_int("first_damaged", first_damaged);
-    r.put_section("before_xx", before_xx);
-    r.put_section("before_yy", before_yy);
-    r.put_section("before_phi", before_phi);
-    r.put_numbers("before", {before_disp, before_time, peak_force, peak_force_disp});
-    r.put_int("before_step", before_step);
-    r.put_numbers("energy_watch", energy.numbers());
-    r.put_numbers("phase_costs", phases.numbers());
-  };
-  if (ck.resuming()) {
-    next_target = std::size_t(resumed.integer("next_target"));
-    snap_list = resumed.jsons("snapshots");
-    crack_disp = resumed.numbers("crack_disp");
-    first_break_disp = resumed.numbers("first_break_disp");
-    const auto b = resumed.numbers("before");
-    damage_disp = resumed.numbers("damage_disp");
-    first_damaged = int(resumed.integer("first_damaged"));
-    if (crack_disp.size() != nb || first_break_disp.size() != nb || damage_disp.size() != nb || b.size() != 4)
-      throw IoError(ck.path(), "the crack record of checkpoint '" + ck.path().string() + "' is malformed");
-    first_cracked = int(resumed.integer("first_cracked"));
-    before_xx = resumed.section("before_xx");
-    before_yy = resumed.section("before_yy");
-    before_phi = resumed.section("before_phi");
-    before_disp = b[0], before_time = b[1], peak_force = b[2], peak_force_disp = b[3];
-    before_step = resumed.integer("before_step");
-    energy.restore(resumed.numbers("energy_watch"));
-    phases.restore(resumed.numbers("phase_costs"));
-    write_summary("running");
-  }
+  ck.keep("next_target", next_target);
   Progress progress(5.0, 60.0);
   progress.restart(double(s.step_count()) / double(n_steps));
   for (long long k = s.step_count() + 1; k <= n_steps; ++k) {
-    if (ck.before_step(s, save_counters)) {  // SIGINT/SIGTERM, --stop-after-steps
+    if (ck.before_step(s)) {  // SIGINT/SIGTERM, --stop-after-steps
       write_summary("stopped");
       return ck.stopped(s);
     }
@@ -435,15 +368,15 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   const double su = o.run.mat.sigma_u;
   char t1[128];
   std::snprintf(t1, sizeof t1, "sigma_xx before the first crack (%.2f mm; the paper's sigma_y) [kPa]", 1e3 * before_disp);
-  auto kpa = [](Section sec) {
+  auto kpa = [](io::Section sec) {
     for (double& v : sec.value) v *= 1e-3;
     return sec;
   };
-  write_section_png(out / "sigma_xx_before_crack.png", kpa(before_xx), t1, "sigma_xx [kPa]", -1e-3 * su, 1e-3 * su, h);
+  io::write_section_png(out / "sigma_xx_before_crack.png", kpa(before_xx), t1, "sigma_xx [kPa]", -1e-3 * su, 1e-3 * su, h);
   std::snprintf(t1, sizeof t1, "sigma_yy (along the disc axis) before the first crack (%.2f mm) [kPa]", 1e3 * before_disp);
-  write_section_png(out / "sigma_yy_before_crack.png", kpa(before_yy), t1, "sigma_yy [kPa]", -1e-3 * su, 1e-3 * su, h);
+  io::write_section_png(out / "sigma_yy_before_crack.png", kpa(before_yy), t1, "sigma_yy [kPa]", -1e-3 * su, 1e-3 * su, h);
   std::snprintf(t1, sizeof t1, "damage before the first crack (%.2f mm)", 1e3 * before_disp);
-  write_section_png(out / "damage_before_crack.png", before_phi, t1, "damage [-]", 0.0, 1.0, h);
+  io::write_section_png(out / "damage_before_crack.png", before_phi, t1, "damage [-]", 0.0, 1.0, h);
 
   io::PlotOptions po;
   char title[160];
@@ -477,7 +410,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
               first_cracked >= 0 ? 1e3 * crack_disp[std::size_t(first_cracked)] : NAN);
   for (std::size_t b = 0; b < nb; ++b)
     if (std::isfinite(crack_disp[b])) std::printf(" %s %.2f mm", bodies[b].name.c_str(), 1e3 * crack_disp[b]);
-  std::printf(" (paper: lower, then upper, middle from about 40 mm); %s\n", format_duration(wall_time()).c_str());
+  std::printf(" (paper: lower, then upper, middle from about 40 mm); %s\n", format_duration(clock.now()).c_str());
   std::printf("crushable_stack: phase costs: %s\n", phases.line().c_str());
   std::printf("crushable_stack: outputs in %s (wall_force.png, stack.pvd, summary.json)\n", out.string().c_str());
   return 0;

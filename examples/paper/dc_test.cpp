@@ -30,10 +30,8 @@
 #include <pdem/pdem.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -93,7 +91,7 @@ OptionValues dc_option_values(const DcOptions& o) {
 template <class T, class Integ>
 int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   using S = Solver<BilinearSoftening<T>, HertzMindlin<T>, CellListSearch, Integ>;
-  const auto t_start = std::chrono::steady_clock::now();
+  WallClock clock;
   const int threads = set_threads(o.run.threads);
   const auto out = prepare_output_dir(o.run.out);
 
@@ -105,12 +103,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   const double h = g.h(), D = g.diameter, t = g.thickness;
   const auto law = make_law<T>(o.run.mat, h);
 
-  SolverConfig cfg;
-  cfg.gravity = Vec3d(0.0, 0.0, -9.81);
-  cfg.dt = o.run.dt_given ? o.run.dt : 0.0;
-  cfg.dt_safety = o.run.dt_safety;
-  cfg.contact.skin = o.run.skin;
-  cfg.contact.row_updates = o.run.contact_updates == "rows";
+  SolverConfig cfg = solver_config(o.run);
   cfg.partial_volume = o.partial_volume;
   cfg.surface_correction = o.surface_correction;
   S s(dc.scene, law, cfg, {}, integ);
@@ -157,7 +150,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   // stress_strain.csv) and --resume, which appends to the outputs.
   Checkpointer ck("dc_test", o.restart, out, dc_option_values(o), argv[0]);
   ck.track_file(out / "stress_strain.csv");
-  const Record resumed = ck.resuming() ? ck.resume(s) : Record();
+  if (ck.resuming()) ck.resume(s);
 
   io::Recorder<S> rec(s, out, "dc", ck.resuming());
   rec.add_column("axial_strain", strain);
@@ -191,31 +184,20 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
                                                "kinetic_energy_J", "time_s", "lower_wall_force_N"}),
                        ck.resuming() ? io::CsvSeries::Mode::append : io::CsvSeries::Mode::truncate);
 
-  const auto section_nodes = mid_plane_nodes(s, 0.0);
-  const Window frame{-0.8 * D, 0.8 * D, -0.6 * D, 0.6 * D};  // section images: the disc and its surroundings
-  Json summary = Json::object();
+  const auto section_nodes = io::mid_plane_nodes(s, 0.0);
+  const io::Window frame{-0.8 * D, 0.8 * D, -0.6 * D, 0.6 * D};  // section images: the disc and its surroundings
+  // Every variable the loop below carries from one step to the next is
+  // kept in the checkpoints (ck.keep), or a resumed run would differ.
   EnergyWatch energy;
   std::vector<Json> snap_list;
-  const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  ck.keep("energy_watch", energy);
+  keep_jsons(ck, "snapshots", snap_list);
+  clock.setup_done();
 
   auto snapshot = [&](const std::string& tag, const std::string& title) {
-    const auto file = rec.snapshot(tag);
-    const auto phi = s.damage();
-    const auto png = out / ("damage_" + tag + ".png");
-    write_section_png(png, take_section(s, section_nodes, phi, frame), title, "damage [-]", 0.0, 1.0, h);
-    const auto soft_png = out / ("softening_" + tag + ".png");
-    write_section_png(soft_png, take_section(s, section_nodes, observe::mean_bond_damage(s), frame),
-                      "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0,
-                      h);
-    Json e = Json::object();
-    e["tag"] = tag;
+    Json e = damage_snapshot(rec, s, out, tag, title, section_nodes, frame, h);
     e["axial_strain"] = strain();
     e["tensile_stress_Pa"] = load() / area;
-    e["time_s"] = s.time();
-    e["step"] = s.step_count();
-    e["vtu"] = file.filename().string();
-    e["png"] = png.filename().string();
-    e["png_softening"] = soft_png.filename().string();
     snap_list.push_back(e);
   };
 
@@ -227,11 +209,20 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   double peak_snap_strain = NAN, peak_snap_stress = NAN;
   long long peak_step = 0, last_peak_write = -peak_gap;
   bool peak_pending = false;
-  Section peak_section, peak_softening;  // the PNGs are drawn once at the end (gnuplot is slow)
+  io::Section peak_section, peak_softening;  // the PNGs are drawn once at the end (gnuplot is slow)
+  for (auto [key, v] : {std::pair{"peak", &peak}, {"peak_strain", &peak_strain}, {"peak_time", &peak_time},
+                        {"peak_force", &peak_force}, {"last_sigma", &last_sigma}, {"peak_snap_strain", &peak_snap_strain},
+                        {"peak_snap_stress", &peak_snap_stress}})
+    ck.keep(key, *v);
+  ck.keep("peak_step", peak_step);
+  ck.keep("last_peak_write", last_peak_write);
+  ck.keep("peak_pending", peak_pending);
+  keep_section(ck, "peak_section", peak_section);
+  keep_section(ck, "peak_softening", peak_softening);
   auto write_peak = [&] {
     replace_snapshot(s, out, "dc_peak", "peak");
-    peak_section = take_section(s, section_nodes, s.damage(), frame);
-    peak_softening = take_section(s, section_nodes, observe::mean_bond_damage(s), frame);
+    peak_section = io::take_section(s, section_nodes, s.damage(), frame);
+    peak_softening = io::take_section(s, section_nodes, observe::mean_bond_damage(s), frame);
     peak_snap_strain = strain();
     peak_snap_stress = load() / area;
     last_peak_write = s.step_count();
@@ -245,40 +236,34 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   // half the peak: the crack pattern of the paper's Figure 5 (c, d), which
   // the paper shows during its drop (2.92, 2.96 %).
   bool drop_seen = false;
+  keep_json(ck, "onset", onset);
+  ck.keep("onset_seen", onset_seen);
+  ck.keep("drop_seen", drop_seen);
 
-  auto write_summary = [&](const std::string& status, double wall_s) {
-    summary["scene"] = "dc_test";
-    summary["status"] = status;
-    summary["pdem_version"] = version_string;
-    summary["command"] = command_line(argc, argv);
-    summary["peak_tensile_stress_Pa"] = peak > 0 ? peak : NAN;
-    summary["peak_tensile_stress_kPa"] = peak > 0 ? 1e-3 * peak : NAN;
-    summary["axial_strain_at_peak"] = peak > 0 ? peak_strain : NAN;
-    summary["axial_strain_at_peak_percent"] = peak > 0 ? 100.0 * peak_strain : NAN;
-    summary["peak_wall_force_N"] = peak > 0 ? peak_force : NAN;
-    summary["time_at_peak_s"] = peak > 0 ? peak_time : NAN;
-    summary["step_at_peak"] = peak_step;
+  auto write_summary = [&](const std::string& status) {
+    Json p = parameters_json(o.run, law, h, dt, s.stable_dt(), threads);
+    p["strain_max"] = o.strain_max;
+    p["partial_volume"] = o.partial_volume;
+    p["surface_correction"] = o.surface_correction;
+    p["integrator"] = Integ::name;
+    p["damping"] = o.damping;
+    Json j = run_summary("dc_test", status, argc, argv, g.resolution, s, n_steps, clock, p,
+                         energy.json(s, s.energy_account()));
+    const bool has_peak = peak > 0;
+    j["peak_tensile_stress_Pa"] = has_peak ? peak : NAN;
+    j["peak_tensile_stress_kPa"] = has_peak ? 1e-3 * peak : NAN;
+    j["axial_strain_at_peak"] = has_peak ? peak_strain : NAN;
+    j["axial_strain_at_peak_percent"] = has_peak ? 100.0 * peak_strain : NAN;
+    j["peak_wall_force_N"] = has_peak ? peak_force : NAN;
+    j["time_at_peak_s"] = has_peak ? peak_time : NAN;
+    j["step_at_peak"] = peak_step;
     // A peak is only a peak if the stress fell after it; otherwise the run
     // stopped on the rising branch (raise --strain-max).
-    summary["peak_detected"] = peak > 0 && last_sigma < 0.9 * peak;
-    Json ps = Json::object();
-    ps["axial_strain"] = peak_snap_strain;
-    ps["tensile_stress_Pa"] = peak_snap_stress;
-    ps["vtu"] = "dc_peak_peak.vtu";
-    ps["png"] = "damage_peak.png";
-    summary["peak_snapshot"] = ps;
-    summary["onset_of_new_damage"] = onset;
-    summary["resolution"] = g.resolution;
-    summary["nodes"] = s.num_nodes();
-    summary["bonds"] = s.num_bonds();
-    summary["precrack_broken_bonds"] = precrack_broken;
-    summary["steps"] = s.step_count();
-    summary["steps_planned"] = n_steps;
-    summary["contact_rebuilds"] = s.contact_rebuilds();  // of this process (a resumed run counts from the resume)
-    summary["simulated_time_s"] = s.time();
-    summary["wall_time_s"] = wall_s;
-    summary["setup_time_s"] = setup_s;
-    summary["cpu_time_s"] = double(std::clock()) / CLOCKS_PER_SEC;  // all threads; wall time >> cpu time / threads means a shared machine
+    j["peak_detected"] = has_peak && last_sigma < 0.9 * peak;
+    j["peak_snapshot"] = Json{{"axial_strain", peak_snap_strain}, {"tensile_stress_Pa", peak_snap_stress},
+                              {"vtu", "dc_peak_peak.vtu"}, {"png", "damage_peak.png"}};
+    j["onset_of_new_damage"] = onset;
+    j["precrack_broken_bonds"] = precrack_broken;
     Json geo = Json::object();
     geo["diameter_m"] = D;
     geo["thickness_m"] = t;
@@ -295,30 +280,14 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     // would re-evaluate them (with the end-of-step velocities): writing the
     // summary must not change the run.
     geo["mid_plane_y_m"] = section_nodes.empty() ? 0.0 : double(std::as_const(s).state().X.y[section_nodes.front()]);
-    summary["geometry"] = geo;
-    Json p = parameters_json(o.run, h, dt, s.stable_dt(), threads);
-    p["strain_max"] = o.strain_max;
-    p["partial_volume"] = o.partial_volume;
-    p["surface_correction"] = o.surface_correction;
-    p["integrator"] = Integ::name;
-    p["damping"] = o.damping;
-    p["micromodulus_N_per_m6"] = double(law.c);
-    p["s1"] = double(law.s1);
-    p["sc"] = double(law.sc);
-    summary["parameters"] = p;
-    summary["snapshots"] = Json(snap_list);
-    summary["energy"] = energy.json(s, s.energy_account());
-    Json paper = Json::object();
-    paper["experimental_tensile_strength_kPa"] = Json::array({12.0, 15.0});
-    paper["peak_axial_strain_percent_approx"] = 2.6;
-    paper["h_m"] = 7.8125e-4;
-    paper["dt_s"] = 1e-6;
-    summary["paper"] = paper;
-    save_json(summary, out / "summary.json");
+    j["geometry"] = geo;
+    j["snapshots"] = Json(snap_list);
+    j["paper"] = Json{{"experimental_tensile_strength_kPa", Json::array({12.0, 15.0})},
+                      {"peak_axial_strain_percent_approx", 2.6}, {"h_m", 7.8125e-4}, {"dt_s", 1e-6}};
+    save_json(j, out / "summary.json");
   };
-  auto wall_time = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
 
-  write_summary("running", wall_time());
+  write_summary("running");
   if (!ck.resuming()) {
     rec.record();
     curve.row(energy.row(s, {0.0, load() / area, load(), double(precrack_broken) / double(s.num_bonds()),
@@ -328,46 +297,12 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   }
 
   std::size_t next_target = 0;
-  // What the outputs still to come depend on, saved with each checkpoint:
-  // every variable the loop below carries from one step to the next must
-  // be saved here and restored below, or a resumed run differs.
-  auto save_counters = [&](Record& r) {
-    r.put_int("next_target", (long long)next_target);
-    r.put_jsons("snapshots", snap_list);
-    r.put_numbers("peak", {peak, peak_strain, peak_time, peak_force, last_sigma, peak_snap_strain, peak_snap_stress});
-    r.put_int("peak_step", peak_step);
-    r.put_int("last_peak_write", last_peak_write);
-    r.put_bool("peak_pending", peak_pending);
-    r.put_section("peak_section", peak_section);
-    r.put_section("peak_softening", peak_softening);
-    r.put_json("onset", onset);
-    r.put_bool("onset_seen", onset_seen);
-    r.put_bool("drop_seen", drop_seen);
-    r.put_numbers("energy_watch", energy.numbers());
-  };
-  if (ck.resuming()) {
-    next_target = std::size_t(resumed.integer("next_target"));
-    snap_list = resumed.jsons("snapshots");
-    const auto pk = resumed.numbers("peak");
-    if (pk.size() != 7) throw IoError(ck.path(), "the peak record of checkpoint '" + ck.path().string() + "' is malformed");
-    peak = pk[0], peak_strain = pk[1], peak_time = pk[2], peak_force = pk[3], last_sigma = pk[4];
-    peak_snap_strain = pk[5], peak_snap_stress = pk[6];
-    peak_step = resumed.integer("peak_step");
-    last_peak_write = resumed.integer("last_peak_write");
-    peak_pending = resumed.boolean("peak_pending");
-    peak_section = resumed.section("peak_section");
-    peak_softening = resumed.section("peak_softening");
-    onset = resumed.json("onset");
-    onset_seen = resumed.boolean("onset_seen");
-    drop_seen = resumed.boolean("drop_seen");
-    energy.restore(resumed.numbers("energy_watch"));
-    write_summary("running", wall_time());
-  }
+  ck.keep("next_target", next_target);
   Progress progress(5.0, 60.0);
   progress.restart(double(s.step_count()) / double(n_steps));
   for (long long k = s.step_count() + 1; k <= n_steps; ++k) {
-    if (ck.before_step(s, save_counters)) {  // SIGINT/SIGTERM, --stop-after-steps
-      write_summary("stopped", wall_time());
+    if (ck.before_step(s)) {  // SIGINT/SIGTERM, --stop-after-steps
+      write_summary("stopped");
       return ck.stopped(s);
     }
     s.step();
@@ -378,7 +313,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
       std::snprintf(title, sizeof title, "damage at %.2f %% axial strain (paper Fig. 5)", 100.0 * snapshot_strains[next_target]);
       snapshot(strain_tag(snapshot_strains[next_target]), title);
       ++next_target;
-      write_summary("running", wall_time());
+      write_summary("running");
     }
     if (k % rec_every != 0 && k != n_steps) continue;
 
@@ -404,7 +339,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     if (onset_seen && !drop_seen && sig < 0.5 * peak) {
       drop_seen = true;
       snapshot("drop", "damage after the drop (stress below half the peak)");
-      write_summary("running", wall_time());
+      write_summary("running");
     }
     if (!onset_seen && broken > precrack_broken) {
       onset_seen = true;
@@ -413,7 +348,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
       onset["tensile_stress_Pa"] = sig;
       onset["new_broken_bonds"] = broken - precrack_broken;
       snapshot("onset", "damage at the onset of new bond breakage");
-      write_summary("running", wall_time());
+      write_summary("running");
     }
 
     char extra[160];
@@ -426,9 +361,9 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   {
     char t[96];
     std::snprintf(t, sizeof t, "damage at the peak (%.3f %% axial strain)", 100.0 * peak_snap_strain);
-    write_section_png(out / "damage_peak.png", peak_section, t, "damage [-]", 0.0, 1.0, h);
+    io::write_section_png(out / "damage_peak.png", peak_section, t, "damage [-]", 0.0, 1.0, h);
     std::snprintf(t, sizeof t, "mean bond softening d at the peak (%.3f %% axial strain)", 100.0 * peak_snap_strain);
-    write_section_png(out / "softening_peak.png", peak_softening, t, "mean bond damage d [-]", 0.0, 1.0, h);
+    io::write_section_png(out / "softening_peak.png", peak_softening, t, "mean bond damage d [-]", 0.0, 1.0, h);
   }
 
   io::PlotOptions po;
@@ -445,8 +380,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
                std::vector<io::CsvCurve>{{"axial_strain", "tensile_stress_Pa", "pdem PD-DEM", "lines", {}}},
                out / "stress_strain.png", po);
 
-  const double wall_s = wall_time();
-  write_summary("completed", wall_s);
+  const double wall_s = clock.now();
+  write_summary("completed");
   std::printf("dc_test: peak tensile stress %.3f kPa at %.3f %% axial strain (paper: 12-15 kPa, near 2.6 %%); "
               "%lld steps in %s\n",
               1e-3 * peak, 100.0 * peak_strain, s.step_count(), format_duration(wall_s).c_str());
@@ -474,16 +409,10 @@ int main(int argc, char** argv) {
   add_common_options(cli, o.run, "speed of the lower wall, moving up [m/s] (the paper: 0.001; the default is 10x faster, docs/tradeoffs.md)");
   cli.number("strain-max", o.strain_max, "stop at this axial strain (wall displacement / D) [-]",
              [](double v) { return v > 0.0 && v < 0.5; }, "must lie in (0, 0.5)");
-  auto on_off = [&cli](const char* name, bool& target, const char* help) {
-    cli.add(name, "on|off", help, target ? "on" : "off", [&target, name](std::string_view t) {
-      if (t != "on" && t != "off")
-        throw UsageError(std::string("option --") + name + " = " + std::string(t) + ": must be on or off");
-      target = t == "on";
-    });
-  };
-  on_off("partial-volume", o.partial_volume,
-         "partial-volume (PA-HHB) weights of the bonds near the horizon (docs/model.md 4a)");
-  on_off("surface-correction", o.surface_correction, "volume-method surface correction of the bonds (docs/model.md 4a)");
+  cli.on_off("partial-volume", o.partial_volume,
+             "partial-volume (PA-HHB) weights of the bonds near the horizon (docs/model.md 4a)");
+  cli.on_off("surface-correction", o.surface_correction,
+             "volume-method surface correction of the bonds (docs/model.md 4a)");
   cli.choice("integrator", o.integrator,
              "verlet (explicit dynamics), or adr: adaptive dynamic relaxation, one pseudo-step per wall increment",
              {"verlet", "adr"});

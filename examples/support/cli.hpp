@@ -8,6 +8,7 @@
 /// it must lie in.
 
 #include <pdem/errors.hpp>
+#include <pdem/io/run_checkpoint.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -44,11 +45,7 @@ inline int parse_int(std::string_view option, std::string_view text) {
 }
 
 /// Shortest text that names a double (for defaults in --help and for JSON).
-inline std::string format_number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+inline std::string format_number(double v) { return io::round_trip_text(v); }
 
 /// The option table of one program.
 class Cli {
@@ -110,6 +107,15 @@ public:
             throw UsageError("option --" + n + " = " + std::string(t) + ": must be one of " + all, n);
           target = std::string(t);
         });
+  }
+
+  /// An on|off switch bound to `target`.
+  void on_off(std::string name, bool& target, std::string help) {
+    const std::string n = name;
+    add(std::move(name), "on|off", std::move(help), target ? "on" : "off", [&target, n](std::string_view t) {
+      if (t != "on" && t != "off") throw UsageError("option --" + n + " = " + std::string(t) + ": must be on or off", n);
+      target = t == "on";
+    });
   }
 
   /// Parses argv. Returns false when --help was asked for (the caller

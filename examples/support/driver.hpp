@@ -10,8 +10,10 @@
 
 #include <pdem/pdem.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -177,8 +179,10 @@ inline std::filesystem::path prepare_output_dir(const std::string& dir) {
   return p;
 }
 
-/// Every parameter of a run, for summary.json.
-inline Json parameters_json(const RunOptions& o, double h, double dt, double stable_dt, int threads) {
+/// Every parameter of a run, for summary.json: the options, and the bond
+/// law's constants as the solver holds them (`law`, in the run's precision).
+template <class Law>
+Json parameters_json(const RunOptions& o, const Law& law, double h, double dt, double stable_dt, int threads) {
   Json p = Json::object();
   p["resolution"] = o.resolution;
   p["h_m"] = h;
@@ -202,14 +206,11 @@ inline Json parameters_json(const RunOptions& o, double h, double dt, double sta
   p["wall_friction"] = o.mat.wall_friction;
   p["calibration"] = o.mat.calibration;
   p["softening_rule"] = o.mat.softening_rule;
-  {
-    const auto law = make_law<double>(o.mat, h);
-    p["s1"] = double(law.s1);
-    p["sc"] = double(law.sc);
-    p["sc_over_s1"] = double(law.sc / law.s1);
-    p["micromodulus_N_per_m6"] = double(law.c);
-    p["bond_fracture_energy_J_per_m2"] = law.fracture_energy();
-  }
+  p["s1"] = double(law.s1);
+  p["sc"] = double(law.sc);
+  p["sc_over_s1"] = double(law.sc) / double(law.s1);
+  p["micromodulus_N_per_m6"] = double(law.c);
+  p["bond_fracture_energy_J_per_m2"] = law.fracture_energy();
   p["gravity_m_per_s2"] = -9.81;
   return p;
 }
@@ -222,6 +223,58 @@ inline std::string command_line(int argc, const char* const* argv) {
     s.append(argv[k]);
   }
   return s;
+}
+
+/// The solver configuration of the paper drivers: gravity along -z, the
+/// time step and the contact lists as the options say.
+inline SolverConfig solver_config(const RunOptions& o) {
+  SolverConfig cfg;
+  cfg.gravity = Vec3d(0.0, 0.0, -9.81);
+  cfg.dt = o.dt_given ? o.dt : 0.0;
+  cfg.dt_safety = o.dt_safety;
+  cfg.contact.skin = o.skin;
+  cfg.contact.row_updates = o.contact_updates == "rows";
+  return cfg;
+}
+
+/// A driver's wall clock: the time since it started, and the set-up time.
+struct WallClock {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  double setup_s = 0.0;
+  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+  void setup_done() { setup_s = now(); }
+};
+
+/// The summary.json fields every driver writes: what ran (scene, status,
+/// version, command, size) and what it cost (steps, contact rebuilds and
+/// their causes, simulated, wall, set-up and CPU time), with the energy
+/// account `energy` and the run's `parameters`.
+template <class S>
+Json run_summary(const std::string& scene, const std::string& status, int argc, const char* const* argv,
+                 int resolution, const S& s, long long steps_planned, const WallClock& clock, Json parameters,
+                 Json energy) {
+  Json j = Json::object();
+  j["scene"] = scene;
+  j["status"] = status;
+  j["pdem_version"] = version_string;
+  j["command"] = command_line(argc, argv);
+  j["resolution"] = resolution;
+  j["nodes"] = s.num_nodes();
+  j["bonds"] = s.num_bonds();
+  j["steps"] = s.step_count();
+  j["steps_planned"] = steps_planned;
+  j["contact_rebuilds"] = s.contact_rebuilds();  // of this process (a resumed run counts from the resume)
+  const RebuildCauses c = s.contact_rebuild_causes();
+  j["contact_rebuild_causes"] = Json{{"requested", c.requested}, {"wall", c.wall}, {"new_candidate", c.new_candidate},
+                                     {"moved", c.moved}, {"of_which_row_updates", c.row_updates}};
+  j["simulated_time_s"] = s.time();
+  j["wall_time_s"] = clock.now();
+  j["setup_time_s"] = clock.setup_s;
+  // All threads; wall time >> cpu time / threads means a shared machine.
+  j["cpu_time_s"] = double(std::clock()) / CLOCKS_PER_SEC;
+  j["parameters"] = std::move(parameters);
+  j["energy"] = std::move(energy);
+  return j;
 }
 
 /// main() of a driver: parses `cli` (usage + exit 2 on a bad option,

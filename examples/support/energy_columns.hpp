@@ -1,6 +1,7 @@
 #pragma once
-/// The energy account (pdem::EnergyAccount, Solver::energy_account()) in
-/// the drivers' CSV and summary.json (docs/outputs.md, "Energy columns").
+/// The energy account (pdem::EnergyAccount, Solver::energy_account(); its
+/// columns pdem::energy_columns and values EnergyAccount::values) in the
+/// drivers' CSV and summary.json (docs/outputs.md, "Energy columns").
 
 #include "json.hpp"
 
@@ -13,36 +14,12 @@
 
 namespace pdem::examples {
 
-/// CSV column names of the account [J], one work column per wall (named as
-/// the wall), in the order of energy_values().
-template <class S>
-std::vector<std::string> energy_columns(const S& s) {
-  std::vector<std::string> c;
-  for (std::size_t w = 0; w < s.num_walls(); ++w) c.push_back("work_" + s.wall(int(w)).name + "_wall_J");
-  c.insert(c.begin(), "energy_time_s");
-  c.insert(c.end(), {"work_prescribed_J", "work_gravity_J", "work_in_J", "kinetic_verlet_J", "rotational_J",
-                     "bond_energy_J", "contact_normal_energy_J", "contact_tangential_energy_J", "dissipated_bonds_J",
-                     "dissipated_normal_damping_J", "dissipated_tangential_damping_J", "dissipated_friction_J",
-                     "friction_unstored_J", "dissipated_local_damping_J", "energy_residual_J"});
-  return c;
-}
-
 /// `cols` followed by energy_columns(s).
 template <class S>
 std::vector<std::string> with_energy_columns(const S& s, std::vector<std::string> cols) {
   const auto e = energy_columns(s);
   cols.insert(cols.end(), e.begin(), e.end());
   return cols;
-}
-
-/// The account's values in the order of energy_columns().
-inline std::vector<double> energy_values(const EnergyAccount& a) {
-  std::vector<double> v = {a.time};
-  v.insert(v.end(), a.wall_work.begin(), a.wall_work.end());
-  v.insert(v.end(), {a.prescribed_work, a.gravity_work, a.work_in(), a.kinetic, a.rotational, a.bond,
-                     a.contact_normal, a.contact_tangential, a.bond_damage, a.contact_normal_damping,
-                     a.contact_tangential_damping, a.friction, a.friction_unstored, a.local_damping, a.residual()});
-  return v;
 }
 
 /// Rows with the account: one CSV row in `energy_row_stride`.
@@ -70,12 +47,12 @@ struct EnergyWatch {
     if (compute || last.empty()) {
       const EnergyAccount a = s.energy_account();
       update(a);
-      last = energy_values(a);
+      last = a.values();
     }
     row.insert(row.end(), last.begin(), last.end());
     return row;
   }
-  /// What a checkpoint must keep (Record::put_numbers), and its inverse.
+  /// What a checkpoint must keep (io::RunCheckpoint::keep), and its inverse.
   std::vector<double> numbers() const {
     std::vector<double> v = {max_abs_residual, at_time};
     v.insert(v.end(), last.begin(), last.end());
@@ -94,7 +71,7 @@ struct EnergyWatch {
   Json json(const S& s, const EnergyAccount& a) const {
     Json j = Json::object();
     const auto names = energy_columns(s);
-    const auto values = energy_values(a);
+    const auto values = a.values();
     for (std::size_t k = 0; k < names.size(); ++k) j[names[k]] = values[k];
     j["stored_initial_J"] = a.stored_initial;
     j["max_abs_residual_J"] = max_abs_residual;

@@ -1,93 +1,42 @@
 #pragma once
-/// Output helpers shared by the drivers: the mid-plane section image of a
-/// node field and a rolling VTU snapshot.
+/// Output helpers shared by the drivers: a snapshot with its damage
+/// sections (pdem/io/section.hpp) and its summary entry, and a rolling VTU
+/// snapshot.
 
-#include <pdem/io/plot.hpp>
+#include "json.hpp"
+
 #include <pdem/io/recorder.hpp>
+#include <pdem/io/section.hpp>
 #include <pdem/pdem.hpp>
 
-#include <algorithm>
-#include <cmath>
-#include <concepts>
 #include <filesystem>
-#include <limits>
 #include <string>
 #include <vector>
 
 namespace pdem::examples {
 
-/// The nodes of the lattice layer whose reference y is nearest to `y0`
-/// (ties go to the positive side): the disc's mid-plane section.
+/// A snapshot of the drivers' series: `rec`'s VTU frame `tag`, and the
+/// mid-plane damage and mean-bond-softening sections as damage_<tag>.png
+/// and softening_<tag>.png (titled `title`, e.g. "damage at 10 mm ...").
+/// Returns its summary.json entry (tag, time, step, file names) for the
+/// driver to add its own quantities to.
 template <class S>
-std::vector<std::size_t> mid_plane_nodes(const S& s, double y0 = 0.0) {
-  const auto& X = s.state().X;
-  const double tol = 1e-6 * s.h();
-  double dmin = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < s.num_nodes(); ++i) dmin = std::min(dmin, std::abs(double(X.y[i]) - y0));
-  bool positive_side = false;
-  for (std::size_t i = 0; i < s.num_nodes(); ++i)
-    positive_side = positive_side || std::abs(double(X.y[i]) - y0 - dmin) <= tol;
-  const double best = positive_side ? dmin : -dmin;
-  std::vector<std::size_t> nodes;
-  for (std::size_t i = 0; i < s.num_nodes(); ++i)
-    if (std::abs(double(X.y[i]) - y0 - best) < 0.25 * s.h()) nodes.push_back(i);
-  return nodes;
-}
-
-/// A field on the mid-plane section: deformed x and z [m] and the value.
-struct Section {
-  std::vector<double> x, z, value;
-  double y = 0.0;           ///< reference y of the layer [m]
-  std::size_t outside = 0;  ///< section nodes outside the window (fragments flown away), not drawn
-  double x0 = NAN, x1 = NAN, z0 = NAN, z1 = NAN;  ///< the window it was taken in (the image's fixed frame) [m]
-};
-
-/// The part of the x-z plane a section image shows [m]: fixed, so that
-/// frames compare and a few fragments thrown far away do not shrink the
-/// specimen to a dot.
-struct Window {
-  double x0, x1, z0, z1;
-  bool contains(double x, double z) const { return x >= x0 && x <= x1 && z >= z0 && z <= z1; }
-};
-
-/// Extracts `value` (one per node) on `nodes`, at the deformed positions
-/// inside `window`.
-template <class S, class V>
-Section take_section(const S& s, const std::vector<std::size_t>& nodes, const V& value, const Window& window) {
-  Section sec;
-  const auto& st = s.state();
-  for (std::size_t i : nodes) {
-    const double x = double(st.X.x[i]) + double(st.u.x[i]), z = double(st.X.z[i]) + double(st.u.z[i]);
-    if (!window.contains(x, z)) {
-      ++sec.outside;
-      continue;
-    }
-    sec.x.push_back(x);
-    sec.z.push_back(z);
-    sec.value.push_back(double(value[i]));
-  }
-  if (!nodes.empty()) sec.y = double(st.X.y[nodes.front()]);
-  sec.x0 = window.x0, sec.x1 = window.x1, sec.z0 = window.z0, sec.z1 = window.z1;
-  return sec;
-}
-
-/// Writes a section as a PNG (with its gnuplot script and data beside it).
-/// Returns false (and says why on stderr) when gnuplot is unavailable.
-inline bool write_section_png(const std::filesystem::path& png, const Section& sec, const std::string& title,
-                              const std::string& value_label, double vmin, double vmax, double h,
-                              const std::string& palette = {}) {
-  io::FieldPlotOptions o;
-  o.title = sec.outside ? title + " (" + std::to_string(sec.outside) + " nodes outside the frame)" : title;
-  o.a_label = "x [m]";
-  o.b_label = "z [m]";
-  o.value_label = value_label;
-  o.value_min = vmin;
-  o.value_max = vmax;
-  o.cell_size = h;
-  o.point_size = 0.0;
-  o.a_min = sec.x0, o.a_max = sec.x1, o.b_min = sec.z0, o.b_max = sec.z1;
-  if (!palette.empty()) o.palette = palette;
-  return io::write_field_png(png, sec.x, sec.z, sec.value, o);
+Json damage_snapshot(io::Recorder<S>& rec, const S& s, const std::filesystem::path& out, const std::string& tag,
+                     const std::string& title, const std::vector<std::size_t>& nodes, const io::Window& frame, double h) {
+  const auto file = rec.snapshot(tag);
+  const auto png = out / ("damage_" + tag + ".png");
+  io::write_section_png(png, io::take_section(s, nodes, s.damage(), frame), title, "damage [-]", 0.0, 1.0, h);
+  const auto soft_png = out / ("softening_" + tag + ".png");
+  io::write_section_png(soft_png, io::take_section(s, nodes, observe::mean_bond_damage(s), frame),
+                        "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0, h);
+  Json e = Json::object();
+  e["tag"] = tag;
+  e["time_s"] = s.time();
+  e["step"] = s.step_count();
+  e["vtu"] = file.filename().string();
+  e["png"] = png.filename().string();
+  e["png_softening"] = soft_png.filename().string();
+  return e;
 }
 
 /// A snapshot series of one frame that is replaced each time: `name.pvd`

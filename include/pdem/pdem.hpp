@@ -45,6 +45,8 @@
 #include <pdem/io/pvd.hpp>
 #include <pdem/io/vtu.hpp>
 #include <pdem/io/plot.hpp>
+#include <pdem/io/section.hpp>
 #include <pdem/io/recorder.hpp>
 #include <pdem/io/checkpoint.hpp>
 #include <pdem/io/checkpoint_schedule.hpp>
+#include <pdem/io/run_checkpoint.hpp>

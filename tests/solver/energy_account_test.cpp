@@ -132,6 +132,29 @@ TEST_CASE("free fall onto a wall under gravity: work of gravity = m g H at impac
   CHECK(Kmax == doctest::Approx(mgH).epsilon(2e-3));
   CHECK(max_res < 5e-4 * mgH);
   CHECK(std::abs(s.energy_account().residual()) < 1e-4 * mgH);
+
+  // The CSV form: one name per value, the wall's work under its name, and
+  // the row closing by the account's identity
+  // work_in = stored - stored_initial + dissipated + residual.
+  const auto a = s.energy_account();
+  const auto names = energy_columns(s);
+  const auto v = a.values();
+  REQUIRE(names.size() == v.size());
+  auto col = [&](const std::string& n) {
+    const auto it = std::find(names.begin(), names.end(), n);
+    REQUIRE(it != names.end());
+    return v[std::size_t(it - names.begin())];
+  };
+  CHECK(col("work_floor_wall_J") == a.wall_work[0]);
+  CHECK(col("work_gravity_J") == a.gravity_work);
+  const double stored = col("kinetic_verlet_J") + col("rotational_J") + col("bond_energy_J") +
+                        col("contact_normal_energy_J") + col("contact_tangential_energy_J");
+  const double dissipated = col("dissipated_bonds_J") + col("dissipated_normal_damping_J") +
+                            col("dissipated_tangential_damping_J") + col("dissipated_friction_J") +
+                            col("dissipated_local_damping_J");
+  CHECK(col("work_in_J") == doctest::Approx(col("work_floor_wall_J") + col("work_prescribed_J") + col("work_gravity_J")));
+  CHECK(col("work_in_J") - (stored - a.stored_initial + dissipated) ==
+        doctest::Approx(col("energy_residual_J")).scale(mgH));
 }
 
 TEST_CASE("a block sliding to rest on a frictional wall: friction work = 1/2 M v0^2 = mu M g d within 2 %, "

@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -76,7 +77,33 @@ struct EnergyAccount {
   }
   /// work_in - (stored - stored_initial + dissipated) [J]; > 0: energy lost unaccounted, < 0: created.
   double residual() const noexcept { return work_in() - (stored() - stored_initial + dissipated()); }
+
+  /// The account as a CSV row [s, J], in the order of energy_columns():
+  /// the time, each wall's work, then the other terms and the residual.
+  std::vector<double> values() const {
+    std::vector<double> v = {time};
+    v.insert(v.end(), wall_work.begin(), wall_work.end());
+    v.insert(v.end(), {prescribed_work, gravity_work, work_in(), kinetic, rotational, bond, contact_normal,
+                       contact_tangential, bond_damage, contact_normal_damping, contact_tangential_damping, friction,
+                       friction_unstored, local_damping, residual()});
+    return v;
+  }
 };
+
+/// CSV column names of EnergyAccount::values() for solver `s` (docs/outputs.md,
+/// "Energy columns"): energy_time_s, one work_<wall>_wall_J per wall, then
+/// the other terms and energy_residual_J.
+template <class S>
+std::vector<std::string> energy_columns(const S& s) {
+  std::vector<std::string> c = {"energy_time_s"};
+  if constexpr (S::contact_type::enabled)
+    for (std::size_t w = 0; w < s.num_walls(); ++w) c.push_back("work_" + s.wall(int(w)).name + "_wall_J");
+  c.insert(c.end(), {"work_prescribed_J", "work_gravity_J", "work_in_J", "kinetic_verlet_J", "rotational_J",
+                     "bond_energy_J", "contact_normal_energy_J", "contact_tangential_energy_J", "dissipated_bonds_J",
+                     "dissipated_normal_damping_J", "dissipated_tangential_damping_J", "dissipated_friction_J",
+                     "friction_unstored_J", "dissipated_local_damping_J", "energy_residual_J"});
+  return c;
+}
 
 namespace detail {
 
