@@ -29,8 +29,13 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 build="${PDEM_EXAMPLES_BUILD:-build-examples}"
 out="${PDEM_RESUME_OUT:-$build/resume}"
 t0=$SECONDS
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release \
-  -DPDEM_BUILD_TESTS=OFF -DPDEM_BUILD_EXAMPLES=ON -DPDEM_BUILD_BENCH=OFF -DPDEM_WERROR=ON >/dev/null
+# A build directory that exists already (.ci/run passes the tests stage's,
+# which has built the examples with the same Release -Werror flags) is used
+# as it is configured; otherwise an examples-only Release build.
+if [[ ! -f "$build/CMakeCache.txt" ]]; then
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release \
+    -DPDEM_BUILD_TESTS=OFF -DPDEM_BUILD_EXAMPLES=ON -DPDEM_BUILD_BENCH=OFF -DPDEM_WERROR=ON >/dev/null
+fi
 cmake --build "$build" -j2 --target dc_test crushable_stack
 dc="$build/examples/dc_test"
 stack="$build/examples/crushable_stack"
