@@ -170,8 +170,39 @@ void BM_BondForces(benchmark::State& state) {
   set_threads(2);
 }
 
+// The bond loop's cost per bond against the specimen size, 1 thread: the DC
+// disc at N nodes across (h = D/N). A row's neighbour records span its +-3
+// lattice layers, from about 20 KB at N = 24 to 1.5 MB at N = 96: a cost per
+// bond that rose with N would say the loop waits for memory.
+template <class Law>
+void BM_BondForcesBySize(benchmark::State& state) {
+  set_threads(1);
+  const double h = kD / double(state.range(0));
+  pdem::Scene scene(h);
+  scene.add_body(pdem::Cylinder({0, 0, 0}, {0, 1, 0}, 0.5 * kD, kT), pdem::Material{}, "disc");
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  pdem::Solver<Law> s(scene, make_law<Law>(pdem::Horizon(h, 3.0)), cfg);
+  s.set_displacement([](const pdem::Vec3d& X) { return pdem::Vec3d(1e-4 * X.x(), 0, 0); });
+  s.compute_forces();
+  double seconds = 0.0;
+  for (auto _ : state) {
+    seconds += pdem::detail::seconds([&] {
+      s.compute_forces();
+      benchmark::DoNotOptimize(s.state().f.x.data());
+      benchmark::ClobberMemory();
+    });
+  }
+  const double bonds = double(s.num_bonds());
+  state.counters["ns/bond"] = 1e9 * seconds / (bonds * double(state.iterations()));
+  state.counters["nodes"] = double(s.num_nodes());
+  set_threads(2);
+}
+
 }  // namespace
 
+BENCHMARK(BM_BondForcesBySize<pdem::Pmb<double>>)->Name("BondForcesBySize/PMB/double")->ArgName("N")->Arg(24)->Arg(32)->Arg(48)->Arg(64)->Arg(96)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BondForcesBySize<pdem::Pmb<float>>)->Name("BondForcesBySize/PMB/float")->ArgName("N")->Arg(24)->Arg(32)->Arg(48)->Arg(64)->Arg(96)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BondForces<pdem::Pmb<double>>)->Name("BondForces/PMB/double")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BondForces<pdem::Pmb<float>>)->Name("BondForces/PMB/float")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BondForces<pdem::BilinearSoftening<double>>)->Name("BondForces/Bilinear/double")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
