@@ -50,3 +50,4 @@
 #include <pdem/io/checkpoint.hpp>
 #include <pdem/io/checkpoint_schedule.hpp>
 #include <pdem/io/run_checkpoint.hpp>
+#include <pdem/parallel/rcb.hpp>

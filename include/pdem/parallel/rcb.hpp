@@ -1,0 +1,154 @@
+#pragma once
+/// Recursive coordinate bisection (RCB) of weighted points into parts of
+/// equal weight: the decomposition a distributed run gives its ranks
+/// (weights: each node's bond count plus one, so that ranks get equal bond
+/// work). Serial and deterministic: the same points and weights give the
+/// same parts whatever their input order, so every rank computes the same
+/// decomposition without communicating.
+///
+/// Each split cuts the current set's longest bounding-box side by a plane
+/// between two distinct coordinate values (never through a lattice layer),
+/// at the cut whose weight below is nearest to the share of the parts on
+/// that side (k1 = k / 2 of k parts); ties go to the lower cut. A part is
+/// therefore a box, the parts' boxes do not overlap, and on a lattice the
+/// imbalance of one split is at most one layer's weight.
+///
+/// @code
+/// std::vector<double> w(s.num_nodes());
+/// for (std::size_t i = 0; i < w.size(); ++i) w[i] = 1.0 + double(s.families().row(i).size());
+/// const auto p = pdem::parallel::rcb(x, y, z, w, 4);   // p.owner[i] in 0..3
+/// @endcode
+
+#include <pdem/errors.hpp>
+#include <pdem/types.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <numeric>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace pdem::parallel {
+
+/// A decomposition: the part of each point, and per part its weight and the
+/// box of its points.
+struct Partition {
+  std::vector<int> owner;                       ///< part of point i, in [0, parts)
+  std::vector<double> weight;                   ///< total weight of each part
+  std::vector<std::array<double, 3>> lo, hi;    ///< bounding box of each part's points [m]
+  int parts() const noexcept { return int(weight.size()); }
+  /// Largest part weight over the mean (1 = perfect balance).
+  double imbalance() const {
+    double total = 0.0, worst = 0.0;
+    for (double w : weight) total += w, worst = std::max(worst, w);
+    return total > 0.0 ? worst * double(weight.size()) / total : 1.0;
+  }
+};
+
+namespace detail {
+
+struct RcbInput {
+  std::array<std::span<const double>, 3> x;
+  std::span<const double> w;
+};
+
+// Splits points idx (any order) into parts [p0, p0 + k).
+inline void rcb_split(const RcbInput& in, std::vector<std::size_t>& idx, std::size_t a, std::size_t b, int p0, int k,
+                      Partition& out) {
+  if (k == 1) {
+    double wsum = 0.0;
+    std::array<double, 3> lo{}, hi{};
+    for (int c = 0; c < 3; ++c) lo[c] = in.x[c][idx[a]], hi[c] = lo[c];
+    // In a fixed order (by point index), so the weight's bits do not depend
+    // on how the points came in.
+    std::sort(idx.begin() + std::ptrdiff_t(a), idx.begin() + std::ptrdiff_t(b));
+    for (std::size_t q = a; q < b; ++q) {
+      const std::size_t i = idx[q];
+      out.owner[i] = p0;
+      wsum += in.w[i];
+      for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], in.x[c][i]), hi[c] = std::max(hi[c], in.x[c][i]);
+    }
+    out.weight[std::size_t(p0)] = wsum;
+    out.lo[std::size_t(p0)] = lo;
+    out.hi[std::size_t(p0)] = hi;
+    return;
+  }
+  // The longest side of the set's box (ties: the lowest axis).
+  int axis = 0;
+  {
+    double best = -1.0;
+    for (int c = 0; c < 3; ++c) {
+      double lo = in.x[c][idx[a]], hi = lo;
+      for (std::size_t q = a; q < b; ++q) lo = std::min(lo, in.x[c][idx[q]]), hi = std::max(hi, in.x[c][idx[q]]);
+      if (hi - lo > best) best = hi - lo, axis = c;
+    }
+  }
+  const auto& xa = in.x[std::size_t(axis)];
+  // Sorted along the axis, ties by point index: an order of the points
+  // themselves, not of their input.
+  std::sort(idx.begin() + std::ptrdiff_t(a), idx.begin() + std::ptrdiff_t(b), [&](std::size_t i, std::size_t j) {
+    return xa[i] < xa[j] || (xa[i] == xa[j] && i < j);
+  });
+  const int k1 = k / 2;
+  double total = 0.0;
+  for (std::size_t q = a; q < b; ++q) total += in.w[idx[q]];
+  const double target = total * double(k1) / double(k);
+  // Candidate cuts: between q - 1 and q where the coordinate changes, each
+  // side keeping at least as many points as it has parts.
+  std::size_t cut = 0;
+  double below = 0.0, best = INFINITY;
+  for (std::size_t q = a + 1; q < b; ++q) {
+    below += in.w[idx[q - 1]];
+    if (xa[idx[q]] == xa[idx[q - 1]]) continue;
+    if (q - a < std::size_t(k1) || b - q < std::size_t(k - k1)) continue;
+    const double miss = std::abs(below - target);
+    if (miss < best) best = miss, cut = q;
+  }
+  if (cut == 0)
+    throw InvalidArgument("parallel::rcb parts", std::to_string(k),
+                          "more parts than distinct positions along the longest side of a subset of " +
+                              std::to_string(b - a) + " points");
+  rcb_split(in, idx, a, cut, p0, k1, out);
+  rcb_split(in, idx, cut, b, p0 + k1, k - k1, out);
+}
+
+}  // namespace detail
+
+/// Splits the points (x[i], y[i], z[i]) [m] of weights w[i] > 0 into
+/// `parts` boxes of equal weight (see the file comment). Throws
+/// pdem::InvalidArgument naming the parameter when the sizes differ, a
+/// weight or coordinate is not finite (or a weight not positive), parts < 1,
+/// or there are fewer distinct positions than parts to cut between.
+inline Partition rcb(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                     std::span<const double> w, int parts) {
+  const std::size_t n = x.size();
+  if (y.size() != n || z.size() != n || w.size() != n)
+    throw InvalidArgument("parallel::rcb sizes", std::to_string(n) + ", " + std::to_string(y.size()) + ", " +
+                                                     std::to_string(z.size()) + ", " + std::to_string(w.size()),
+                          "x, y, z and w need one entry per point");
+  if (parts < 1) throw InvalidArgument("parallel::rcb parts", std::to_string(parts), "must be >= 1");
+  if (n < std::size_t(parts))
+    throw InvalidArgument("parallel::rcb parts", std::to_string(parts),
+                          "more parts than points (" + std::to_string(n) + "): a part would hold no node");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(std::isfinite(x[i]) && std::isfinite(y[i]) && std::isfinite(z[i])))
+      throw InvalidArgument("parallel::rcb point " + std::to_string(i), "(" + std::to_string(x[i]) + ", " +
+                                std::to_string(y[i]) + ", " + std::to_string(z[i]) + ")", "must be finite");
+    if (!(std::isfinite(w[i]) && w[i] > 0.0))
+      throw InvalidArgument("parallel::rcb weight " + std::to_string(i), std::to_string(w[i]), "must be finite and > 0");
+  }
+  Partition out;
+  out.owner.assign(n, -1);
+  out.weight.assign(std::size_t(parts), 0.0);
+  out.lo.assign(std::size_t(parts), {});
+  out.hi.assign(std::size_t(parts), {});
+  std::vector<std::size_t> idx(n);
+  std::iota(idx.begin(), idx.end(), std::size_t(0));
+  detail::rcb_split({{x, y, z}, w}, idx, 0, n, 0, parts, out);
+  return out;
+}
+
+}  // namespace pdem::parallel
