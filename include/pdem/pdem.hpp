@@ -50,4 +50,5 @@
 #include <pdem/io/checkpoint.hpp>
 #include <pdem/io/checkpoint_schedule.hpp>
 #include <pdem/io/run_checkpoint.hpp>
+#include <pdem/parallel/exact_sum.hpp>
 #include <pdem/parallel/rcb.hpp>

@@ -20,7 +20,6 @@
 /// @endcode
 
 #include <pdem/errors.hpp>
-#include <pdem/types.hpp>
 
 #include <algorithm>
 #include <array>
