@@ -11,6 +11,7 @@
 #   PDEM_NATIVE          -march=native for examples and benchmarks (ON)
 #   PDEM_SANITIZE        ASan + UBSan for the tests                (OFF)
 #   PDEM_WERROR          -Werror for tests, examples, benchmarks   (OFF; ON in CI)
+#   PDEM_MPI             the MPI layer pdem::mpi: AUTO, ON, OFF     (AUTO: when an MPI is found)
 cmake_minimum_required(VERSION 3.21...3.25)
 
 project(pdem
@@ -105,6 +106,30 @@ if(PDEM_SANITIZE)
   target_compile_options(pdem_sanitize INTERFACE
     -fsanitize=address,undefined -fno-sanitize=alignment -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(pdem_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+
+# -------------------------------------------------------------------- MPI ---
+# Optional: pdem::mpi (include/pdem/mpi/) links an MPI (Debian: libopenmpi-dev);
+# the serial library neither needs nor sees it. AUTO: when one is found.
+set(PDEM_MPI "AUTO" CACHE STRING "The MPI layer pdem::mpi: AUTO (when an MPI is found), ON (required), OFF")
+set_property(CACHE PDEM_MPI PROPERTY STRINGS AUTO ON OFF)
+if(PDEM_MPI STREQUAL "ON")
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "pdem: PDEM_MPI=ON but no MPI for C++ was found; on Debian: apt-get install libopenmpi-dev openmpi-bin")
+  endif()
+elseif(PDEM_MPI STREQUAL "AUTO")
+  find_package(MPI QUIET COMPONENTS CXX)
+elseif(NOT PDEM_MPI STREQUAL "OFF")
+  message(FATAL_ERROR "pdem: PDEM_MPI = ${PDEM_MPI}: must be AUTO, ON or OFF")
+endif()
+if(MPI_CXX_FOUND AND NOT PDEM_MPI STREQUAL "OFF")
+  add_library(pdem_mpi INTERFACE)
+  add_library(pdem::mpi ALIAS pdem_mpi)
+  target_link_libraries(pdem_mpi INTERFACE pdem MPI::MPI_CXX)
+  message(STATUS "pdem: MPI layer pdem::mpi on (MPI ${MPI_CXX_VERSION}, ${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "pdem: MPI layer pdem::mpi off (PDEM_MPI=${PDEM_MPI}; no MPI found, or turned off)")
 endif()
 
 # -------------------------------------------------------- install/export ---

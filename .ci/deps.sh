@@ -9,8 +9,10 @@ set -euo pipefail
 # would not pull it in with cmake.
 # libcli11-dev, nlohmann-json3-dev: the paper drivers' options and JSON
 # (examples/ only; not dependencies of the pdem package).
+# libopenmpi-dev, openmpi-bin: the optional MPI layer pdem::mpi and its
+# tests (ctest label mpi); the serial library builds without them.
 packages=(cmake make g++ libeigen3-dev libnanoflann-dev doctest-dev libbenchmark-dev gnuplot-nox python3
-          libcli11-dev nlohmann-json3-dev)
+          libcli11-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin)
 
 if ! command -v dpkg-query >/dev/null 2>&1; then
   echo "deps: not a Debian-based system; install by hand: a C++20 compiler with OpenMP," \

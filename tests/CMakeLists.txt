@@ -43,6 +43,8 @@ file(GLOB_RECURSE pdem_test_sources
   "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
 # tests/install/ is a separate consumer project, never part of this build.
 list(FILTER pdem_test_sources EXCLUDE REGEX "^install/")
+# tests/mpi/ run under mpiexec (below), not as plain executables.
+list(FILTER pdem_test_sources EXCLUDE REGEX "^mpi/")
 list(SORT pdem_test_sources)
 
 foreach(pdem_src IN LISTS pdem_test_sources)
@@ -120,3 +122,34 @@ add_test(NAME docs_extending_snippets
   COMMAND "${CMAKE_COMMAND}" "-DDOC=${PROJECT_SOURCE_DIR}/docs/extending.md"
     "-DSOURCE=${PROJECT_SOURCE_DIR}/tests/docs/extending_test.cpp" -P "${PROJECT_SOURCE_DIR}/cmake/pdemCheckDocSnippets.cmake")
 set_tests_properties(docs_extending_snippets PROPERTIES LABELS docs)
+
+# MPI tests (ctest label "mpi"): each tests/mpi/*_test.cpp runs on 1, 2, 3
+# and 4 ranks under mpiexec, as "mpi_<name>:np<K>". Open MPI is told, by its
+# environment variables, to accept more ranks than cores and a root user
+# (CI containers); one rank prints, every rank checks.
+if(TARGET pdem_mpi)
+  file(GLOB pdem_mpi_tests CONFIGURE_DEPENDS RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}"
+    "${CMAKE_CURRENT_SOURCE_DIR}/mpi/*_test.cpp")
+  list(SORT pdem_mpi_tests)
+  foreach(pdem_src IN LISTS pdem_mpi_tests)
+    string(REGEX REPLACE "\\.cpp$" "" pdem_name "${pdem_src}")
+    string(REPLACE "/" "_" pdem_name "${pdem_name}")
+    add_executable(${pdem_name} "${pdem_src}")
+    target_link_libraries(${pdem_name} PRIVATE pdem::mpi doctest::doctest pdem_warnings pdem_sanitize)
+    set(pdem_mpi_env "OMP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+    # LeakSanitizer reports Open MPI's own allocations (measured: 8 KB and
+    # 4.8 KB per rank under mpirun -np 2); ASan's other checks stay on.
+    if(PDEM_SANITIZE)
+      list(APPEND pdem_mpi_env "ASAN_OPTIONS=detect_leaks=0")
+    endif()
+    foreach(pdem_np 1 2 3 4)
+      add_test(NAME ${pdem_name}:np${pdem_np}
+        COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${pdem_np} ${MPIEXEC_PREFLAGS}
+                $<TARGET_FILE:${pdem_name}> ${MPIEXEC_POSTFLAGS})
+      set_tests_properties(${pdem_name}:np${pdem_np} PROPERTIES
+        LABELS mpi
+        TIMEOUT 300
+        ENVIRONMENT "${pdem_mpi_env}")
+    endforeach()
+  endforeach()
+endif()

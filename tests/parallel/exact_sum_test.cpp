@@ -7,6 +7,7 @@
 #include <pdem/parallel/exact_sum.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -91,6 +92,32 @@ TEST_CASE("exact sum: the same bits for any order and any split into merged accu
     CHECK(same_bits(total.value(), ref));
     CHECK(same_bits(sum_of(v), ref));
   }
+}
+
+TEST_CASE("exact sum: the element-wise sum of states is the merged accumulator (an integer MPI_SUM)") {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> mant(-1.0, 1.0);
+  std::uniform_int_distribution<int> expo(-300, 300);
+  std::vector<ExactSum> parts(4);
+  ExactSum all;
+  for (int k = 0; k < 3000; ++k) {
+    const double x = std::ldexp(mant(rng), expo(rng));
+    parts[std::size_t(k % 4)].add(x);
+    all.add(x);
+  }
+  auto summed = [&] {
+    std::array<std::int64_t, ExactSum::state_size> sum{};
+    for (const auto& p : parts) {
+      const auto st = p.state();
+      for (std::size_t k = 0; k < sum.size(); ++k) sum[k] += st[k];
+    }
+    return ExactSum::from_state(sum);
+  };
+  CHECK(summed().state() == all.state());
+  CHECK(same_bits(summed().value(), all.value()));
+  CHECK(std::isfinite(all.value()));
+  parts[2].add(-std::numeric_limits<double>::infinity());
+  CHECK(summed().value() == -std::numeric_limits<double>::infinity());
 }
 
 TEST_CASE("exact sum: infinities and NaN as IEEE addition") {

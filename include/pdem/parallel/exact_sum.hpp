@@ -118,6 +118,37 @@ private:
   static constexpr int kBias = 1074;  // 2^-1074: the smallest subnormal
   // Bits 0 .. 1074 + 1024 + 64 headroom, in 32-bit limbs.
   static constexpr std::size_t kLimbs = (1074 + 1024 + 64) / 32 + 2;
+
+public:
+  /// Length of state().
+  static constexpr std::size_t state_size = kLimbs + 3;
+  /// The accumulator as integers: its limbs carried into [0, 2^32) (the top
+  /// one signed), then the NaN, +inf and -inf counts. The element-wise sum
+  /// of such states (what an integer MPI_SUM computes, exactly and in any
+  /// order, for up to 2^31 of them) is the state of the merged
+  /// accumulators: from_state(sum) equals merging them all.
+  std::array<std::int64_t, state_size> state() const noexcept {
+    ExactSum t = *this;
+    t.normalize();
+    std::array<std::int64_t, state_size> a{};
+    for (std::size_t k = 0; k < kLimbs; ++k) a[k] = t.m_limb[k];
+    a[kLimbs] = m_nan;
+    a[kLimbs + 1] = m_pinf;
+    a[kLimbs + 2] = m_ninf;
+    return a;
+  }
+  /// The accumulator whose state() (or a sum of states) is `a`.
+  static ExactSum from_state(const std::array<std::int64_t, state_size>& a) noexcept {
+    ExactSum t;
+    for (std::size_t k = 0; k < kLimbs; ++k) t.m_limb[k] = a[k];
+    t.m_nan = a[kLimbs];
+    t.m_pinf = a[kLimbs + 1];
+    t.m_ninf = a[kLimbs + 2];
+    t.normalize();
+    return t;
+  }
+
+private:
   // Each add puts at most 2^32 - 1 in a limb: int64 limbs hold 2^31 adds.
   static constexpr long long kNormalizeEvery = 1ll << 30;
 
