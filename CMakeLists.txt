@@ -113,6 +113,9 @@ endif()
 # the serial library neither needs nor sees it. AUTO: when one is found.
 set(PDEM_MPI "AUTO" CACHE STRING "The MPI layer pdem::mpi: AUTO (when an MPI is found), ON (required), OFF")
 set_property(CACHE PDEM_MPI PROPERTY STRINGS AUTO ON OFF)
+# pdem uses MPI's C API: without the deprecated C++ bindings, whose headers
+# warn under -Wextra (Open MPI 4.1: -Wcast-function-type).
+set(MPI_CXX_SKIP_MPICXX TRUE)
 if(PDEM_MPI STREQUAL "ON")
   find_package(MPI COMPONENTS CXX)
   if(NOT MPI_CXX_FOUND)

@@ -1,0 +1,80 @@
+// pdem::mpi::HaloExchange on 1-4 ranks: every rank computes the same RCB
+// parts and halo plan of a 23 x 13 x 9 lattice (horizon 3 h), writes only
+// its own nodes of a field, exchanges, and then holds its ghosts' values
+// with the owners' bits (and nothing else of other ranks); the bytes sent
+// are the plan's send lists.
+#define DOCTEST_CONFIG_IMPLEMENT
+#include <doctest/doctest.h>
+
+#include <pdem/mpi/halo_exchange.hpp>
+#include <pdem/search/cell_list.hpp>
+
+#include <mpi.h>
+
+#include <cmath>
+#include <cstring>
+#include <set>
+#include <vector>
+
+TEST_CASE("mpi halo exchange: ghosts hold their owners' values, bit for bit, and nothing else arrives") {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  std::vector<double> x, y, z, w;
+  std::vector<int> body;
+  for (int k = 0; k < 9; ++k)
+    for (int j = 0; j < 13; ++j)
+      for (int i = 0; i < 23; ++i) {
+        x.push_back(i);
+        y.push_back(j);
+        z.push_back(k);
+        w.push_back(1.0);
+        body.push_back(0);
+      }
+  const auto fam = pdem::CellListSearch{}.build(pdem::PointSet{x, y, z, body}, 3.0);
+  const auto part = pdem::parallel::rcb(x, y, z, w, size);
+  const auto plan = pdem::parallel::bond_halo(fam, part.owner, size);
+  pdem::mpi::HaloExchange ex(plan, rank, MPI_COMM_WORLD);
+
+  const std::size_t n = x.size();
+  auto value = [](std::size_t g) { return std::sin(double(g)) * 1e-3 + double(g); };
+  std::vector<double> field(n, NAN);
+  for (std::size_t g = 0; g < n; ++g)
+    if (part.owner[g] == rank) field[g] = value(g);
+  ex.exchange(field);
+
+  const auto& ghosts = plan.ghosts[std::size_t(rank)];
+  const std::set<pdem::index_t> is_ghost(ghosts.begin(), ghosts.end());
+  std::size_t wrong = 0, stray = 0;
+  for (std::size_t g = 0; g < n; ++g) {
+    const double want = value(g);
+    if (part.owner[g] == rank || is_ghost.count(pdem::index_t(g))) {
+      if (std::memcmp(&field[g], &want, sizeof want) != 0) ++wrong;
+    } else if (!std::isnan(field[g])) {
+      ++stray;
+    }
+  }
+  CAPTURE(rank);
+  CAPTURE(size);
+  CHECK(wrong == 0);
+  CHECK(stray == 0);
+  std::size_t expect = 0;
+  for (int q = 0; q < size; ++q)
+    if (q != rank) expect += plan.send[std::size_t(rank)][std::size_t(q)].size() * sizeof(double);
+  CHECK(ex.bytes_sent() == expect);
+  if (size == 1) CHECK(ghosts.empty());
+  else CHECK_FALSE(ghosts.empty());
+}
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  doctest::Context ctx(argc, argv);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (rank != 0) ctx.setOption("out", "/dev/null");  // one rank reports; all check
+  int failed = ctx.run();
+  int any = 0;
+  MPI_Allreduce(&failed, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Finalize();
+  return any;
+}
