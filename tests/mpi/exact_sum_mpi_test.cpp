@@ -52,16 +52,4 @@ TEST_CASE("mpi exact sum: every rank gets the serial sum's bits, for two distrib
   CHECK(same_bits(r, want));
 }
 
-int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  doctest::Context ctx(argc, argv);
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  if (rank != 0) ctx.setOption("out", "/dev/null");  // one rank reports; all check
-  int failed = ctx.run();
-  // A failure on any rank fails the run.
-  int any = 0;
-  MPI_Allreduce(&failed, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  MPI_Finalize();
-  return any;
-}
+#include "mpi_doctest_main.hpp"

@@ -66,15 +66,4 @@ TEST_CASE("mpi halo exchange: ghosts hold their owners' values, bit for bit, and
   else CHECK_FALSE(ghosts.empty());
 }
 
-int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  doctest::Context ctx(argc, argv);
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  if (rank != 0) ctx.setOption("out", "/dev/null");  // one rank reports; all check
-  int failed = ctx.run();
-  int any = 0;
-  MPI_Allreduce(&failed, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  MPI_Finalize();
-  return any;
-}
+#include "mpi_doctest_main.hpp"
