@@ -13,9 +13,7 @@
 // x = X + u, |xi| as a float per bond, a byte per bond for the broken flag,
 // no stencil, no lanes; ../shared/bench/naive_pmb_loop.cpp's loop).
 // "plain_updates/s" is its rate and "x_plain" pdem's rate over it, timed
-// alternately so that a change of the machine's load hits both. "gather"
-// is 1 when the solver's bond loop uses the vector loop's own loads, 0 when
-// it loads the neighbours one by one (Solver::bond_loads()).
+// alternately so that a change of the machine's load hits both.
 //
 //   bench_bonds --benchmark_min_time=1 --benchmark_repetitions=3
 
@@ -161,7 +159,6 @@ void BM_BondForces(benchmark::State& state) {
   state.counters["bond_updates/s"] = benchmark::Counter(bonds * double(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["plain_updates/s"] = bonds * double(state.iterations()) / plain_seconds;
   state.counters["x_plain"] = plain_seconds / pdem_seconds;  // pdem's rate over the plain loop's
-  state.counters["gather"] = std::string(s.bond_loads()) == "gather" ? 1.0 : 0.0;
   state.counters["bond_updates/s/thread"] =
       benchmark::Counter(bonds * double(state.iterations()) / double(state.range(0)), benchmark::Counter::kIsRate);
   state.counters["bytes/bond"] = s.bond_bytes_per_bond();

@@ -4,7 +4,7 @@
 # of pdem's rate over the plain CSR loop's in the same iterations
 # (x_plain), which moves much less than the rates (docs/performance.md).
 #   bench/interleave.sh FILTER ROUNDS "ENV=VALUE ..." BIN [BIN ...]
-#   bench/interleave.sh 'threads:1/' 5 "PDEM_BOND_LOADS=scalar" old/bench_bonds build/bench/bench_bonds
+#   bench/interleave.sh 'threads:1/' 5 "PDEM_CONTACT_LOADS=scalar" old/bench_bonds build/bench/bench_bonds
 set -euo pipefail
 if (($# < 4)); then
   echo "usage: $0 FILTER ROUNDS \"ENV=VALUE ...\" BIN [BIN ...]" >&2

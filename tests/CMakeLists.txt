@@ -63,10 +63,10 @@ foreach(pdem_src IN LISTS pdem_test_sources)
   if(pdem_src MATCHES "^scenes/")
     target_include_directories(${pdem_name} PRIVATE "${PROJECT_SOURCE_DIR}/examples")
   endif()
-  # The load variants of the bond and contact kernels differ only in vector
-  # code: compile their test as the benchmarks are, so that the vector loops
-  # are the ones it compares.
-  if(pdem_src STREQUAL "solver/kernel_loads_test.cpp")
+  # The bond loop and the contact kernel's load variants are vector code:
+  # compile their tests as the benchmarks are, so that the vector loops are
+  # the ones they check.
+  if(pdem_src STREQUAL "solver/kernel_loads_test.cpp" OR pdem_src STREQUAL "solver/bond_runs_test.cpp")
     target_link_libraries(${pdem_name} PRIVATE pdem_native pdem_vector_math)
   else()
     file(READ "${pdem_src}" pdem_text)

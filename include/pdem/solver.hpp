@@ -10,7 +10,7 @@
 #include <pdem/contact/wall.hpp>
 #include <pdem/detail/dispatch.hpp>
 #include <pdem/detail/parallel.hpp>
-#include <pdem/detail/records.hpp>
+#include <pdem/detail/bond_runs.hpp>
 #include <pdem/energy/energy_account.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
@@ -390,13 +390,14 @@ public:
     const std::size_t n = m_state.size();
     std::vector<std::array<double, K>> wi(n);
     auto body = [&](auto pv, auto sc) {
+      auto& gi = g;  // (Clang 14 cannot name g itself inside the parallel region of a generic lambda)
 #pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
       for (std::size_t i = 0; i < n; ++i) {
         std::array<double, K> a{};
         for_each_bond<decltype(pv)::value, decltype(sc)::value>(
             i, [&](std::size_t k, index_t, const T*, const T*, T l0, T, T s, T w) {
               std::array<double, K> b{};
-              g(i, k, double(s), b);
+              gi(i, k, double(s), b);
               for (int c = 0; c < K; ++c) a[std::size_t(c)] += b[std::size_t(c)] * double(l0) * double(w);
             });
         for (int c = 0; c < K; ++c) wi[i][std::size_t(c)] = 0.5 * a[std::size_t(c)] * double(m_state.volume[i]);
@@ -627,6 +628,7 @@ public:
   const std::vector<history_type>& bond_history() const noexcept { return m_hist; }
   std::vector<history_type>& bond_history() noexcept {
     std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));  // a caller may revive bonds
+    m_slots_stale = true;
     return m_hist;
   }
   /// Intact bonds of each node after the last force evaluation.
@@ -665,24 +667,15 @@ public:
   /// amortised).
   double bond_bytes_per_bond() const noexcept {
     const double nb = double(std::max<std::size_t>(1, m_fam.num_bonds()));
-    return double(sizeof(index_t) + sizeof(history_type)) + double(sizeof(stencil_t) * m_sid.size()) / nb +
-           double(sizeof(offset_t) * m_fam.offsets.size() +
-                  sizeof(T) * (m_stencil.l0.size() + m_stencil.il0.size()) +
-                  sizeof(detail::Record4<T>) * (m_stencil.rec.size() + m_rec.size())) / nb;
+    return double(sizeof(index_t) + sizeof(history_type)) +
+           double(sizeof(stencil_t) * m_sid.size() + sizeof(history_type) * m_khist.size() + m_runs.bytes()) / nb +
+           double(sizeof(offset_t) * m_fam.offsets.size() + sizeof(T) * 5 * m_stencil.l0.size()) /
+               nb;
   }
-  /// How the lattice bond loop loads the neighbours' displacements and
-  /// volumes: "gather" (the vector loop's own loads) or "scalar" (no gather
-  /// instruction: four-value records, loaded whole and transposed into lane
-  /// buffers); "none" before the first force evaluation
-  /// and for a point set off the lattice. Timed per solver and machine, or
-  /// forced by PDEM_BOND_LOADS (docs/performance.md).
-  const char* bond_loads() const noexcept {
-    switch (m_bond_loads) {
-      case BondLoads::gather: return "gather";
-      case BondLoads::scalar: return "scalar";
-      default: return "none";
-    }
-  }
+  /// Which bond loop runs: "runs" (every body on the lattice: the loop over
+  /// bond runs, detail/bond_runs.hpp) or "general" (a point set off the
+  /// lattice: a loop over the CSR rows that reads X_j).
+  const char* bond_loop() const noexcept { return m_lattice ? "runs" : "general"; }
 
 private:
   // ----------------------------------------------------------- set-up
@@ -744,28 +737,25 @@ private:
 
   // Every body lies on a cubic lattice of spacing h (docs/model.md 1), so each
   // reference bond is xi = h n with n an integer offset inside the horizon
-  // ball (122 of them for m_ratio = 3). Each bond keeps n packed in 16 bits
-  // (5 bits per component), and the bond loop rebuilds xi from it with a few
-  // integer operations and reads 1/|xi| from a table indexed by |n|^2 (a few
-  // dozen entries, in L1), instead of gathering X_j and taking a second square
-  // root and division per bond. The table is exact (h |n| rounded once to T),
-  // which also removes the ULP(|X|)/h stretch noise that differencing
-  // absolute positions costs in float. A point set off the lattice, or a
-  // horizon of 16 h or more, keeps the general loop.
+  // ball (122 of them for m_ratio = 3). Each bond keeps the id of its offset
+  // (16 bits), and the bond loops read xi, |xi| and 1/|xi| from the offsets'
+  // table (a few hundred entries, in L1) instead of gathering X_j and taking
+  // a second square root and division per bond. The table is exact (h n and
+  // h |n| rounded once to T), which also removes the ULP(|X|)/h stretch
+  // noise that differencing absolute positions costs in float; and as
+  // loaded values they are never contracted into a multiply-add, so the bond
+  // loop and for_each_bond form the same d = xi + (u_j - u_i). A point set
+  // off the lattice, or a horizon of 16 h or more, keeps the general loop.
   void build_stencil(const Scene& scene) {
     m_lattice = false;
     m_sid.clear();
     m_stencil = {};
+    m_runs = {};
     const double h = m_h, r = m_horizon.delta() * (1.0 + 1e-6) / h;
     const int K = int(std::floor(r));
     if (K > stencil_kmax) return;
-    for (int n2 = 0; n2 <= 3 * K * K; ++n2) {
-      const double l0 = h * std::sqrt(double(n2));
-      m_stencil.l0.push_back(T(l0));
-      m_stencil.il0.push_back(n2 > 0 ? T(1.0 / l0) : T(0));
-    }
     const std::size_t n = m_state.size();
-    std::vector<stencil_t> sid(m_fam.num_bonds());
+    std::vector<std::uint16_t> code(m_fam.num_bonds());
     bool ok = true;
 #pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static) reduction(&& : ok)
     for (std::size_t i = 0; i < n; ++i) {
@@ -773,42 +763,42 @@ private:
         const std::size_t j = std::size_t(m_fam.neighbors[std::size_t(k)]);
         const double q[3] = {(scene.x()[j] - scene.x()[i]) / h, (scene.y()[j] - scene.y()[i]) / h,
                              (scene.z()[j] - scene.z()[i]) / h};
-        unsigned code = 0;
-        for (int c = 0; c < 3; ++c) {
-          const long o = std::lround(q[c]);
-          if (std::abs(q[c] - double(o)) > 1e-6 || std::abs(o) > K) ok = false;
-          code |= unsigned(o + stencil_bias) << (5 * c);
+        unsigned c = 0;
+        for (int a = 0; a < 3; ++a) {
+          const long o = std::lround(q[a]);
+          if (std::abs(q[a] - double(o)) > 1e-6 || std::abs(o) > K) ok = false;
+          c |= unsigned(o + stencil_bias) << (5 * a);
         }
         if (!ok) break;
-        sid[std::size_t(k)] = stencil_t(code);
+        code[std::size_t(k)] = std::uint16_t(c);
       }
     }
-    if (!ok) {
-      m_stencil = {};
-      return;
+    if (!ok) return;
+    // Dense ids for the offsets that occur, in ascending code order.
+    std::vector<std::uint16_t> id(std::size_t(1) << 15, std::uint16_t(0xffff));
+    for (const std::uint16_t c : code) id[c] = 0;
+    for (std::size_t c = 0; c < id.size(); ++c) {
+      if (id[c] != 0) continue;
+      id[c] = std::uint16_t(m_stencil.ex.size());
+      const int a = int(c & 31u) - stencil_bias, b = int((c >> 5) & 31u) - stencil_bias, e = int(c >> 10) - stencil_bias;
+      const T hh = T(h);
+      m_stencil.ex.push_back(T(a) * hh);
+      m_stencil.ey.push_back(T(b) * hh);
+      m_stencil.ez.push_back(T(e) * hh);
+      const double l0 = h * std::sqrt(double(a * a + b * b + e * e));
+      m_stencil.l0.push_back(T(l0));
+      m_stencil.il0.push_back(T(1.0 / l0));
     }
-    m_sid = std::move(sid);
+    m_sid.resize(code.size());
+    for (std::size_t k = 0; k < code.size(); ++k) m_sid[k] = id[code[k]];
     m_lattice = true;
-    m_stencil.rec.assign(std::size_t(1) << 15, detail::Record4<T>{});
-    for (int a = -K; a <= K; ++a)
-      for (int b = -K; b <= K; ++b)
-        for (int c = -K; c <= K; ++c) {
-          const unsigned code = unsigned(a + stencil_bias) | unsigned(b + stencil_bias) << 5 |
-                                unsigned(c + stencil_bias) << 10;
-          const LatticeBond o = lattice_offset(code, T(1));
-          m_stencil.rec[code] = {{o.ex, o.ey, o.ez, m_stencil.il0[std::size_t(o.n2)]}};
-        }
-  }
-
-  // A bond's lattice offset unpacked (build_stencil): xi = h n [m] and |n|^2.
-  struct LatticeBond {
-    T ex, ey, ez;
-    int n2;
-  };
-  static LatticeBond lattice_offset(unsigned code, T h) noexcept {
-    const int a = int(code & 31u) - stencil_bias, b = int((code >> 5) & 31u) - stencil_bias,
-              c = int(code >> 10) - stencil_bias;
-    return {T(a) * h, T(b) * h, T(c) * h, a * a + b * b + c * c};
+    m_runs = detail::build_bond_runs(m_fam, m_sid.data());
+    if (m_runs.num_rows() == 0 && n > 0) {  // families too large for the run table: the general loop
+      m_lattice = false;
+      m_sid.clear();
+      m_stencil = {};
+    }
+    m_slots_stale = true;
   }
 
   double ref_length(std::size_t i, index_t j) const {
@@ -888,12 +878,12 @@ private:
       const std::size_t js = std::size_t(j);
       T e[3], l0, il0 = T(0);
       if (m_lattice) {  // the same xi as the bond loop (build_stencil)
-        const LatticeBond b = lattice_offset(m_sid[k], T(m_h));
-        e[0] = b.ex;
-        e[1] = b.ey;
-        e[2] = b.ez;
-        l0 = m_stencil.l0[std::size_t(b.n2)];
-        il0 = m_stencil.il0[std::size_t(b.n2)];
+        const std::size_t o = m_sid[k];
+        e[0] = m_stencil.ex[o];
+        e[1] = m_stencil.ey[o];
+        e[2] = m_stencil.ez[o];
+        l0 = m_stencil.l0[o];
+        il0 = m_stencil.il0[o];
       } else {
         e[0] = m_state.X.x[js] - Xi;
         e[1] = m_state.X.y[js] - Yi;
@@ -915,222 +905,135 @@ private:
     else bond_forces_general<PV, SC>();
   }
 
-  // Lattice bond loop (build_stencil). Per bond it streams the neighbour
-  // index (4 bytes), the packed offset (2 bytes) and the history, gathers
-  // u_j, and rebuilds xi and 1/|xi| without touching X. Every step of a
-  // bond is a select, not a branch, so the loop vectorises across the bonds
-  // of a node: accumulators are kept per lane and summed in a fixed order,
-  // so the result does not depend on the thread count (nor on the vector
-  // width of the target). Vector square roots need -fno-math-errno with
-  // GCC and Clang (pdem never reads errno); without it this falls back to
-  // one bond at a time, which is faster there. docs/performance.md has the
-  // figures.
+  // Lattice bond loop over bond runs (detail/bond_runs.hpp): one row of the
+  // lattice at a time, one run (a lattice offset n from a range of the row's
+  // nodes to a range of consecutive neighbours) at a time, one node per
+  // vector lane. Every load is contiguous: u_i and u_j are the same arrays
+  // at a fixed distance D, xi = h n and 1/|xi| are constants of the run,
+  // and the history is read from slots laid out run by run. No index is
+  // read per bond, so the loop vectorises the same way under every target
+  // and tuning (no gathers to price). Each node sums its bonds in the order
+  // of its CSR row, sequentially in its own lane, so the force does not
+  // depend on the thread count or the vector width. A run whose history
+  // changed writes it back to the CSR history (bond_history()) at once.
+  // Vector square roots need -fno-math-errno with GCC and Clang (pdem never
+  // reads errno). docs/performance.md has the figures.
   template <bool PV, bool SC>
   void bond_forces_lattice() {
-    if (m_bond_loads == BondLoads::unset) choose_bond_loads<PV, SC>();
-    if (m_bond_loads == BondLoads::gather) {
-      bond_forces_lattice<PV, SC, true>(0, m_state.size(), true);
-    } else {
-      pack_records();
-      bond_forces_lattice<PV, SC, false>(0, m_state.size(), true);
-    }
-  }
-
-  // (u_x, u_y, u_z, V) of every node as one record, for the load variant
-  // without gathers (detail::transpose_records): n records of 32 bytes in
-  // double, written once per force evaluation and read about 110 times each.
-  void pack_records() {
-    const std::size_t n = m_state.size();
-    m_rec.resize(n);
-    const T* __restrict ux = m_state.u.x.data();
-    const T* __restrict uy = m_state.u.y.data();
-    const T* __restrict uz = m_state.u.z.data();
-    const T* __restrict vol = m_state.volume.data();
-    detail::Record4<T>* __restrict rec = m_rec.data();
-#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) rec[i] = {{ux[i], uy[i], uz[i], vol[i]}};
-  }
-
-  // The two lattice loops differ only in how they load xi, 1/|xi|, u_j and
-  // V_j: the vector loop's own loads (AVX2/AVX-512 gathers where the
-  // compiler's tuning allows them, scalar inserts where it does not), or
-  // whole records of four values, four records at a time, transposed into
-  // lane buffers (load_chunk; about 1.3x on Zen 3 in float). Gathers are
-  // fast on some cores (Zen, Sapphire Rapids) and several times slower on
-  // others (Skylake to Ice Lake with the 2023 Gather Data Sampling
-  // microcode), which no compile-time flag can know. So each solver times
-  // both on a slice of its own rows once, before the first force
-  // evaluation, and keeps the faster; PDEM_BOND_LOADS=gather|scalar in the
-  // environment forces one. Both give bitwise the same forces (the same
-  // operations on the same lanes), so the choice never changes a result.
-  template <bool PV, bool SC>
-  void choose_bond_loads() {
-    const char* env = std::getenv("PDEM_BOND_LOADS");
-    const std::string forced = env ? env : "";
-    if (forced == "gather" || forced == "scalar") {
-      m_bond_loads = forced == "gather" ? BondLoads::gather : BondLoads::scalar;
-      return;
-    }
-    detail::require(forced.empty() || forced == "auto", "PDEM_BOND_LOADS", forced,
-                    "must be gather, scalar or auto (unset: auto)");
-    // About 1e6 bonds from the middle of the node range, serially, best of
-    // three alternating runs; the history of the slice is restored, so the
-    // trial leaves no trace.
-    const std::size_t n = m_state.size(), rows = std::min<std::size_t>(n, 8192), i0 = (n - rows) / 2;
-    const auto h0 = m_hist.begin() + std::ptrdiff_t(m_fam.offsets[i0]),
-               h1 = m_hist.begin() + std::ptrdiff_t(m_fam.offsets[i0 + rows]);
-    const std::vector<history_type> saved(h0, h1);
-    pack_records();
-    double best_g = std::numeric_limits<double>::infinity(), best_s = best_g;
-    for (int rep = 0; rep < 3; ++rep) {
-      best_g = std::min(best_g, detail::seconds([&] { bond_forces_lattice<PV, SC, true>(i0, i0 + rows, false); }));
-      best_s = std::min(best_s, detail::seconds([&] { bond_forces_lattice<PV, SC, false>(i0, i0 + rows, false); }));
-    }
-    std::copy(saved.begin(), saved.end(), h0);
-    std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));
-    m_bond_loads = best_s < 0.95 * best_g ? BondLoads::scalar : BondLoads::gather;
-  }
-
-  // Rows [i0, i1), in parallel when `parallel` and the range is large.
-  template <bool PV, bool SC, bool Gather>
-  void bond_forces_lattice(std::size_t i0, std::size_t i1, bool parallel) {
-    const std::size_t n = i1 - i0;
+    if (m_slots_stale) gather_slot_history();
+    const detail::BondRuns& R = m_runs;
+    const std::size_t nrows = R.num_rows();
+    const index_t* __restrict rbeg = R.row_begin.data();
+    const std::uint32_t* __restrict rrun = R.row_run.data();
+    const detail::BondRuns::Run* __restrict runs = R.runs.data();
+    const offset_t* __restrict rslot = R.run_slot.data();
+    const std::uint16_t* __restrict spos = R.slot_pos.data();
     const offset_t* __restrict off = m_fam.offsets.data();
-    const index_t* __restrict nbr = m_fam.neighbors.data();
-    const stencil_t* __restrict sid = m_sid.data();
     history_type* __restrict hist = m_hist.data();
+    history_type* __restrict khist = m_khist.data();
+    const T* __restrict tex = m_stencil.ex.data();
+    const T* __restrict tey = m_stencil.ey.data();
+    const T* __restrict tez = m_stencil.ez.data();
     const T* __restrict tl0 = m_stencil.l0.data();
     const T* __restrict til0 = m_stencil.il0.data();
-    const T hh = T(m_h);
     const T* __restrict ux = m_state.u.x.data();
     const T* __restrict uy = m_state.u.y.data();
     const T* __restrict uz = m_state.u.z.data();
     const T* __restrict vol = m_state.volume.data();
     const T* __restrict fvol = m_family_volume.data();
-    [[maybe_unused]] const detail::Record4<T>* __restrict rec = m_rec.data();
-    [[maybe_unused]] const detail::Record4<T>* __restrict srec = m_stencil.rec.data();
     const int* __restrict body = m_state.body.data();
     T* __restrict fx = m_state.f.x.data();
     T* __restrict fy = m_state.f.y.data();
     T* __restrict fz = m_state.f.z.data();
     index_t* __restrict intact = m_intact.data();
-    std::uint8_t* __restrict dead = m_dead_row.data();
     const Law* laws = m_laws.data();
-#pragma omp parallel for if (parallel && n > detail::omp_min_bond_nodes) schedule(static)
-    for (std::size_t i = i0; i < i1; ++i) {
-      const offset_t k0 = off[i], k1 = off[i + 1];
-      if (dead[i]) {  // every bond broken for good: no force (bitwise what the loop gives)
-        fx[i] = fy[i] = fz[i] = T(0);
-        intact[i] = 0;
-        continue;
+    constexpr int M = detail::BondRuns::max_row;
+#pragma omp parallel for if (m_state.size() > detail::omp_min_bond_nodes) schedule(static)
+    for (std::size_t r = 0; r < nrows; ++r) {
+      const std::size_t i0 = std::size_t(rbeg[r]);
+      const int L = int(rbeg[r + 1] - rbeg[r]);
+      const Law law = laws[body[i0]];
+      alignas(64) T ax[M], ay[M], az[M];
+      alignas(64) index_t ni[M];
+      alignas(64) history_type hb[M];
+      for (int t = 0; t < L; ++t) {
+        ax[t] = ay[t] = az[t] = T(0);
+        ni[t] = 0;
       }
-      const Law law = laws[body[i]];
-      const T uxi = ux[i], uyi = uy[i], uzi = uz[i];
-      const T fvi = SC ? fvol[i] : T(0);
-      // Adds bond k's force density times its weight to (ax, ay, az) and
-      // counts it in ni when intact, from u_j, V_j, V_H,j, 1/|xi| and |xi|.
-      // The offset n = xi / h comes in lattice units, so that xi = n h is
-      // formed here in both load variants (and contracted alike).
-      auto bond_with = [&](offset_t k, T nx, T ny, T nz, T uxj, T uyj, T uzj, T vj, T fvj, T il0, T l0, T& ax, T& ay,
-                           T& az, index_t& ni) {
-        T dx, dy, dz;
-        const T l = detail::deformed_bond(nx * hh, ny * hh, nz * hh, uxi, uyi, uzi, uxj, uyj, uzj, dx, dy, dz);
-        const T fd = law.update(detail::lattice_stretch(l, il0), hist[k]);
-        T w;
-        if constexpr (PV || SC) w = bond_weight<PV, SC>(vj, fvi, fvj, l0);
-        else w = vj;
-        const T c = fd * w / l;
-        ax += c * dx;
-        ay += c * dy;
-        az += c * dz;
-        ni += Law::is_broken(hist[k]) ? 0 : 1;
-      };
-      auto bond = [&](offset_t k, T& ax, T& ay, T& az, index_t& ni) {
-        const index_t j = nbr[k];
-        const LatticeBond b = lattice_offset(sid[k], T(1));
-        bond_with(k, b.ex, b.ey, b.ez, ux[j], uy[j], uz[j], vol[j], SC ? fvol[j] : T(0), til0[b.n2],
-                  PV ? tl0[b.n2] : T(0), ax, ay, az, ni);
-      };
-      T ax = T(0), ay = T(0), az = T(0);
-      index_t ni = 0;
-#if defined(__NO_MATH_ERRNO__)
-      T lx[lanes] = {}, ly[lanes] = {}, lz[lanes] = {};
-      index_t ln[lanes] = {};
-      // Bond k0 + 16 q + l goes to lane l in both variants.
-      offset_t k = k0;
-      if constexpr (Gather) {
-        for (; k + lanes <= k1; k += lanes) {
-#pragma omp simd
-          for (int l = 0; l < lanes; ++l) bond(k + l, lx[l], ly[l], lz[l], ln[l]);
+      const T* __restrict uxi = ux + i0;
+      const T* __restrict uyi = uy + i0;
+      const T* __restrict uzi = uz + i0;
+      const T* __restrict fvi = fvol + i0;
+      for (std::uint32_t q = rrun[r]; q < rrun[r + 1]; ++q) {
+        const detail::BondRuns::Run u = runs[q];
+        const std::size_t o = u.code;  // the offset's id (build_stencil)
+        const T ex = tex[o], ey = tey[o], ez = tez[o], il0 = til0[o], l0 = PV ? tl0[o] : T(0);
+        const T* __restrict uxj = uxi + u.D;
+        const T* __restrict uyj = uyi + u.D;
+        const T* __restrict uzj = uzi + u.D;
+        const T* __restrict vj = vol + i0 + u.D;
+        const T* __restrict fvj = fvol + i0 + u.D;
+        history_type* __restrict H = khist + (rslot[q] - u.t0);
+        // The updated histories go to a buffer on the stack, and to the
+        // slots only when one of them changed (rare), so that the slots are
+        // read, not rewritten, in every evaluation. No `omp simd`: under it
+        // GCC 12 keeps the variables passed by reference (hk, dx, ...) and
+        // the reduction in arrays on the stack, 15-30 % slower than its own
+        // vectoriser, which keeps them in registers (-fno-math-errno).
+        int changed = 0;
+        for (int t = u.t0; t < u.t0 + u.len; ++t) {
+          T dx, dy, dz;
+          const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
+          const history_type h0 = H[t];
+          history_type hk = h0;
+          const T fd = law.update(detail::lattice_stretch(l, il0), hk);
+          hb[t] = hk;
+          changed |= hk != h0 ? 1 : 0;
+          T w;
+          if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
+          else w = vj[t];
+          const T c = fd * w / l;
+          ax[t] += c * dx;
+          ay[t] += c * dy;
+          az[t] += c * dz;
+          ni[t] += Law::is_broken(hk) ? 0 : 1;
         }
-        const int rest = int(k1 - k);
-#pragma omp simd
-        for (int l = 0; l < rest; ++l) bond(k + l, lx[l], ly[l], lz[l], ln[l]);
-      } else {
-        // Record loads of a chunk of bonds into lane buffers, then the
-        // same lane arithmetic from contiguous data. A whole chunk is
-        // loaded before its first batch is computed, so the stores have
-        // reached the cache when the vector loads read them back (no
-        // store-forwarding stall).
-        for (; k < k1; k += chunk) {
-          const int m = int(std::min<offset_t>(chunk, k1 - k));
-          alignas(64) T ex[chunk], ey[chunk], ez[chunk], gi[chunk], gx[chunk], gy[chunk], gz[chunk], gv[chunk],
-              gf[chunk], gl[chunk];
-          load_chunk<PV, SC>(nbr + k, sid + k, m, rec, srec, fvol, tl0, {ex, ey, ez, gi, gx, gy, gz, gv, gf, gl});
-          for (int q = 0; q < m; q += lanes) {
-            const int w = std::min(lanes, m - q);
-#pragma omp simd
-            for (int l = 0; l < w; ++l)
-              bond_with(k + q + l, ex[q + l], ey[q + l], ez[q + l], gx[q + l], gy[q + l], gz[q + l], gv[q + l],
-                        gf[q + l], gi[q + l], gl[q + l], lx[l], ly[l], lz[l], ln[l]);
+        if (changed) {  // a bond broke or softened
+          for (int t = 0; t < u.len; ++t) {  // the run's nodes are this row's own
+            const offset_t p = rslot[q] + t;
+            khist[p] = hb[u.t0 + t];
+            hist[std::size_t(off[i0 + std::size_t(u.t0 + t)] + spos[p])] = hb[u.t0 + t];
           }
         }
       }
-      for (int l = 0; l < lanes; ++l) {
-        ax += lx[l];
-        ay += ly[l];
-        az += lz[l];
-        ni += ln[l];
+      for (int t = 0; t < L; ++t) {
+        const std::size_t i = i0 + std::size_t(t);
+        fx[i] = ax[t] * vol[i];
+        fy[i] = ay[t] * vol[i];
+        fz[i] = az[t] * vol[i];
+        intact[i] = ni[t];
       }
-#else
-      for (offset_t k = k0; k < k1; ++k) bond(k, ax, ay, az, ni);
-#endif
-      fx[i] = ax * vol[i];
-      fy[i] = ay * vol[i];
-      fz[i] = az * vol[i];
-      intact[i] = ni;
-      dead[i] = ni == 0 && k1 > k0;
     }
   }
 
-  // Loads, for the bonds q < m of a chunk, the stencil record of the
-  // bond's offset (xi and 1/|xi|; build_stencil) and the neighbour's record
-  // (u_j, V_j; pack_records), four records at a time by vector loads
-  // transposed into columns (detail::transpose_records), and with scalar
-  // loads V_H,j (surface correction) and |xi| (partial volumes). Out of
-  // line (one call per 64 bonds), so that the vector loop after it is
-  // compiled as in the gather variant.
-  template <bool PV, bool SC, class Sid>
-  [[gnu::noinline]] static void load_chunk(const index_t* __restrict nbr, const Sid* __restrict sid, int m,
-                                           const detail::Record4<T>* __restrict rec,
-                                           const detail::Record4<T>* __restrict srec, const T* __restrict fvol,
-                                           const T* __restrict tl0, std::array<T*, 10> dst) noexcept {
-    detail::transpose_records(srec, sid, m, dst[0], dst[1], dst[2], dst[3]);
-    detail::transpose_records(rec, nbr, m, dst[4], dst[5], dst[6], dst[7]);
-    if constexpr (SC || PV) {
-      for (int q = 0; q < m; ++q) {
-        index_t j = nbr[q];
-        int n2 = lattice_offset(sid[q], T(0)).n2;
-        detail::opaque(j);
-        detail::opaque(n2);
-        dst[8][q] = SC ? fvol[j] : T(0);
-        dst[9][q] = PV ? tl0[n2] : T(0);
+  // The slot history (bond_runs.hpp) from the CSR history, after the CSR
+  // history was set from outside (build, pre-cracks, bond_history(), a load).
+  void gather_slot_history() {
+    const detail::BondRuns& R = m_runs;
+    m_khist.resize(m_hist.size());
+#pragma omp parallel for if (m_state.size() > detail::omp_min_bond_nodes) schedule(static)
+    for (std::size_t r = 0; r < R.num_rows(); ++r) {
+      const std::size_t i0 = std::size_t(R.row_begin[r]);
+      for (std::uint32_t q = R.row_run[r]; q < R.row_run[r + 1]; ++q) {
+        const detail::BondRuns::Run u = R.runs[q];
+        for (int t = 0; t < u.len; ++t) {
+          const offset_t p = R.run_slot[q] + t;
+          m_khist[std::size_t(p)] = m_hist[std::size_t(m_fam.offsets[i0 + std::size_t(u.t0 + t)] + R.slot_pos[std::size_t(p)])];
+        }
       }
-    } else {
-      for (int q = 0; q < m; ++q) dst[8][q] = dst[9][q] = T(0);
     }
+    m_slots_stale = false;
   }
-
   // General bond loop: xi from the reference positions.
   template <bool PV, bool SC>
   void bond_forces_general() {
@@ -1229,30 +1132,29 @@ private:
   Families m_fam;
   std::vector<history_type> m_hist;
   std::vector<index_t> m_intact;
-  // Rows whose bonds are all broken (set by the bond loops, which then skip
-  // them: a broken bond stays broken, BondLaw); cleared whenever the
-  // history may have been changed from outside (bond_history(), a load).
+  // Rows whose bonds are all broken (set by the general bond loop, which
+  // then skips them: a broken bond stays broken, BondLaw); cleared whenever
+  // the history may have been changed from outside (bond_history(), a load).
   std::vector<std::uint8_t> m_dead_row;
-  // Lattice stencil (build_stencil): packed offset of each bond, and
-  // |xi| [m] and 1/|xi| [1/m] by |n|^2.
+  // Lattice stencil (build_stencil): the offset id of each bond (m_sid) and
+  // the offsets' table; codes pack n in 5 bits per component while building.
   using stencil_t = std::uint16_t;
   static constexpr int stencil_bias = 15;  // offset components in [-15, 15], 5 bits each
   static constexpr int stencil_kmax = 15;
-  static constexpr int lanes = 16;  // bond-loop accumulator lanes (one AVX-512 float vector)
-  static constexpr int chunk = 4 * lanes;  // bonds loaded ahead by the loop without gathers
+  // By offset id: xi = h n [m], |xi| [m] and 1/|xi| [1/m].
   struct StencilTable {
-    std::vector<T> l0, il0;
-    // (n_x, n_y, n_z, 1/|xi|) by packed offset code, n = xi / h in lattice
-    // units (1 << 15 records, filled for the codes of the stencil).
-    std::vector<detail::Record4<T>> rec;
+    std::vector<T> ex, ey, ez, l0, il0;
   };
   bool m_lattice = false;
-  enum class BondLoads { unset, gather, scalar };
-  BondLoads m_bond_loads = BondLoads::unset;  // choose_bond_loads()
   std::vector<stencil_t> m_sid;
   StencilTable m_stencil;
+  // The lattice loop's bond runs and its history in slot order (a
+  // permutation of m_hist, kept equal to it: written back run by run when
+  // the loop changes it, gathered anew when m_slots_stale).
+  detail::BondRuns m_runs;
+  std::vector<history_type> m_khist;
+  bool m_slots_stale = true;
   std::vector<T> m_family_volume;
-  std::vector<detail::Record4<T>> m_rec;  // pack_records(), for the bond variant without gathers
   T m_bulk_volume = T(0);
   double m_dt = 0.0, m_dt_crit = 0.0, m_max_speed = 0.0;
   index_t m_dt_crit_node = 0;
