@@ -22,7 +22,7 @@ struct Material;
 ///   [J/m^7] with the history as it is (no update);
 /// - `L::intact_history()`, `L::broken_history()`, `L::is_broken(h)`: a
 ///   broken bond stays broken and carries no force (`update` returns +0),
-///   so the bond loops skip the rows of nodes whose bonds are all broken;
+///   so the general bond loop skips the rows of nodes whose bonds are all broken;
 /// - `law.max_stiffness()`: largest tangent micromodulus [N/m^6], for the
 ///   stable time step; `law.horizon()`: the delta [m] it was calibrated for.
 ///
@@ -43,6 +43,31 @@ concept BondLaw = requires(const L& law, typename L::scalar_type s, typename L::
   { L::is_broken(hc) } -> std::same_as<bool>;
   { law.max_stiffness() } -> std::same_as<typename L::scalar_type>;
   { law.horizon() } -> std::convertible_to<double>;
+};
+
+/// What a bond law's optional `trial(s, h)` returns: the force density
+/// `update(s, h)` would return [N/m^6], whether `update` would change h,
+/// and whether the bond is broken after it.
+template <class T>
+struct BondTrial {
+  T force;
+  bool changes;
+  bool broken;
+};
+
+/// A bond law that also splits `update` into `law.trial(s, h)` (a
+/// BondTrial, h untouched) and `law.commit(s, h)` (the change `update`
+/// makes where trial says it changes), so that `update(s, h)` equals
+/// "trial, then commit if it changes". The lattice bond loop then evaluates
+/// trial in its vector lanes and commit only for the rare bonds that break
+/// or soften: a law whose history update is costly (a division, say) pays
+/// for it only there. BilinearSoftening has both; Pmb, whose update is one
+/// OR, does not (the split's buffers cost it 5 % in double).
+template <class L>
+concept BondLawWithTrial = BondLaw<L> && requires(const L& law, typename L::scalar_type s,
+                                                  typename L::history_type& h, typename L::history_type hc) {
+  { law.trial(s, hc) } -> std::same_as<BondTrial<typename L::scalar_type>>;
+  { law.commit(s, h) } -> std::same_as<void>;
 };
 
 /// A neighbour search: `s.build(points, delta)` returns the families

@@ -955,7 +955,9 @@ private:
       const Law law = laws[body[i0]];
       alignas(64) T ax[M], ay[M], az[M];
       alignas(64) index_t ni[M];
-      alignas(64) history_type hb[M];
+      alignas(64) history_type hb[M];  // updated histories (law.update)
+      alignas(64) T sb[M];              // stretches and change flags (law.trial)
+      alignas(64) index_t cb[M];
       for (int t = 0; t < L; ++t) {
         ax[t] = ay[t] = az[t] = T(0);
         ni[t] = 0;
@@ -974,35 +976,66 @@ private:
         const T* __restrict vj = vol + i0 + u.D;
         const T* __restrict fvj = fvol + i0 + u.D;
         history_type* __restrict H = khist + (rslot[q] - u.t0);
-        // The updated histories go to a buffer on the stack, and to the
-        // slots only when one of them changed (rare), so that the slots are
-        // read, not rewritten, in every evaluation. No `omp simd`: under it
-        // GCC 12 keeps the variables passed by reference (hk, dx, ...) and
-        // the reduction in arrays on the stack, 15-30 % slower than its own
-        // vectoriser, which keeps them in registers (-fno-math-errno).
-        int changed = 0;
-        for (int t = u.t0; t < u.t0 + u.len; ++t) {
-          T dx, dy, dz;
-          const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
-          const history_type h0 = H[t];
-          history_type hk = h0;
-          const T fd = law.update(detail::lattice_stretch(l, il0), hk);
-          hb[t] = hk;
-          changed |= hk != h0 ? 1 : 0;
-          T w;
-          if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
-          else w = vj[t];
-          const T c = fd * w / l;
-          ax[t] += c * dx;
-          ay[t] += c * dy;
-          az[t] += c * dz;
-          ni[t] += Law::is_broken(hk) ? 0 : 1;
-        }
-        if (changed) {  // a bond broke or softened
-          for (int t = 0; t < u.len; ++t) {  // the run's nodes are this row's own
-            const offset_t p = rslot[q] + t;
-            khist[p] = hb[u.t0 + t];
-            hist[std::size_t(off[i0 + std::size_t(u.t0 + t)] + spos[p])] = hb[u.t0 + t];
+        // No `omp simd` on these loops: under it GCC 12 keeps the variables
+        // passed by reference and the change flag in arrays on the stack,
+        // 15-30 % slower than its own vectoriser, which keeps them in
+        // registers (-fno-math-errno).
+        if constexpr (BondLawWithTrial<Law>) {
+          // The vector lanes only read the history (law.trial); the law's
+          // commit runs, after the loop, for the bonds that break or soften.
+          int changes = 0;
+          for (int t = u.t0; t < u.t0 + u.len; ++t) {
+            T dx, dy, dz;
+            const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
+            const T st = detail::lattice_stretch(l, il0);
+            const BondTrial<T> tr = law.trial(st, H[t]);
+            sb[t] = st;
+            cb[t] = tr.changes ? 1 : 0;
+            changes |= tr.changes ? 1 : 0;
+            T w;
+            if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
+            else w = vj[t];
+            const T c = tr.force * w / l;
+            ax[t] += c * dx;
+            ay[t] += c * dy;
+            az[t] += c * dz;
+            ni[t] += tr.broken ? 0 : 1;
+          }
+          if (changes) {  // the run's nodes are this row's own
+            for (int t = 0; t < u.len; ++t) {
+              if (!cb[u.t0 + t]) continue;
+              const offset_t p = rslot[q] + t;
+              law.commit(sb[u.t0 + t], khist[p]);
+              hist[std::size_t(off[i0 + std::size_t(u.t0 + t)] + spos[p])] = khist[p];
+            }
+          }
+        } else {
+          // law.update in the lanes; the updated histories go to a buffer on
+          // the stack, and to the slots only when one of them changed.
+          int changed = 0;
+          for (int t = u.t0; t < u.t0 + u.len; ++t) {
+            T dx, dy, dz;
+            const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
+            const history_type h0 = H[t];
+            history_type hk = h0;
+            const T fd = law.update(detail::lattice_stretch(l, il0), hk);
+            hb[t] = hk;
+            changed |= hk != h0 ? 1 : 0;
+            T w;
+            if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
+            else w = vj[t];
+            const T c = fd * w / l;
+            ax[t] += c * dx;
+            ay[t] += c * dy;
+            az[t] += c * dz;
+            ni[t] += Law::is_broken(hk) ? 0 : 1;
+          }
+          if (changed) {
+            for (int t = 0; t < u.len; ++t) {
+              const offset_t p = rslot[q] + t;
+              khist[p] = hb[u.t0 + t];
+              hist[std::size_t(off[i0 + std::size_t(u.t0 + t)] + spos[p])] = hb[u.t0 + t];
+            }
           }
         }
       }

@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <string>
 
@@ -259,4 +260,47 @@ TEST_CASE("BilinearSoftening::from_material refuses sc <= s1 under either rule, 
   }
   // Raw parameters keep their own check.
   CHECK_THROWS_AS(pdem::BilinearSoftening<double>(1e17, 0.01, 0.01, 3e-3), pdem::InvalidArgument);
+}
+
+// The lattice bond loop evaluates trial() in its vector lanes and commit()
+// only where trial() says the history changes (concepts.hpp,
+// BondLawWithTrial). Oracles: update() is trial then commit, bit for bit,
+// over a loading, unloading, compression and breaking path;
+// trial() never touches the history; "changes" is exactly "update changed
+// the history" and "broken" exactly is_broken() after it; a bilinear bond
+// breaks exactly at s >= sc (the damage below sc stays under 1).
+TEST_CASE_TEMPLATE("BilinearSoftening: update() is trial() then commit(), and trial() tells changes and breaks "
+                   "exactly", T, float, double) {
+  auto check_law = [](const auto& law, auto h) {
+    using L = std::decay_t<decltype(law)>;
+    // A stretch path that loads, unloads, compresses, reloads past the
+    // envelope and breaks.
+    for (int k = 0; k <= 4000; ++k) {
+      const double x = k / 4000.0;
+      const double s = 0.06 * x * std::sin(12.0 * x) + 0.002 * std::cos(40.0 * x);
+      const auto h0 = h;
+      const pdem::BondTrial<T> tr = law.trial(T(s), h);
+      CHECK(std::memcmp(&h, &h0, sizeof h) == 0);
+      auto hu = h;
+      const T fu = law.update(T(s), hu);
+      auto hc = h;
+      if (tr.changes) law.commit(T(s), hc);
+      CHECK(std::memcmp(&fu, &tr.force, sizeof fu) == 0);
+      CHECK(std::memcmp(&hu, &hc, sizeof hu) == 0);
+      CHECK(tr.changes == (std::memcmp(&hu, &h0, sizeof hu) != 0));
+      CHECK(tr.broken == L::is_broken(hu));
+      h = hu;
+    }
+    CHECK(L::is_broken(h));  // the path ends broken
+  };
+  const pdem::BilinearSoftening<T> law(c0, s1, sc, delta);
+  check_law(law, law.intact_history());
+  // Just below sc the damage is the largest float under 1, not 1.
+  float d = 0.0f;
+  const T below = std::nextafter(T(sc), T(0));
+  law.update(below, d);
+  CHECK(d < 1.0f);
+  CHECK(!law.is_broken(d));
+  law.update(T(sc), d);
+  CHECK(law.is_broken(d));
 }

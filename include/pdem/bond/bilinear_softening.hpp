@@ -96,6 +96,7 @@ struct BilinearSoftening {
     return std::numbers::pi * double(c) * double(s1) * double(sc) * d * d * d * d * d / 10.0;
   }
 
+  static constexpr history_type below_one = 0.99999994f;  // the float before 1
   static constexpr history_type intact_history() noexcept { return 0.0f; }
   static constexpr history_type broken_history() noexcept { return 1.0f; }
   static constexpr bool is_broken(history_type d) noexcept { return d >= 1.0f; }
@@ -106,22 +107,40 @@ struct BilinearSoftening {
     return std::clamp(sc * (s - s1) / (s * (sc - s1)), T(0), T(1));
   }
 
-  /// Force density [N/m^6] at stretch s; updates the damage when s > s1.
-  ///
-  /// Written with selects only, so that the solver's bond loop vectorises:
-  /// the quotient is evaluated for every s and kept only when s > s1 > 0,
-  /// and the float <-> T conversions are unconditional (a conversion that
-  /// the compiler sinks into one branch stops it from if-converting under
-  /// -ftrapping-math). Same values as envelope_damage() and force():
-  /// rounding to float is monotonic, so float(max(T(d), env)) equals
-  /// max(d, float(env)).
+  /// Force density [N/m^6] at stretch s; updates the damage when s
+  /// passes the envelope (trial, then commit).
   T update(T s, history_type& d) const noexcept {
-    const T e = sc * (s - s1) / (s * (sc - s1));
-    const T env = s >= sc ? T(1) : std::min(std::max(e, T(0)), T(1));
+    const BondTrial<T> t = trial(s, d);
+    if (t.changes) commit(s, d);
+    return t.force;
+  }
+  /// update() in two parts (BondLawWithTrial), selects only, so that the
+  /// bond loop vectorises it. The damage grows when s passes the envelope,
+  /// env(s) > d, tested without a division: sc (s - s1) > d s (sc - s1)
+  /// (s > s1 > 0). On the envelope the force is (1 - env) c s =
+  /// c s1 (sc - s) / (sc - s1), exact; off it the secant (1 - d) c s in
+  /// tension, c s in compression; 0 once broken (d = 1, or s >= sc).
+  BondTrial<T> trial(T s, history_type d) const noexcept {
     const T d0 = T(d);
-    const history_type dn = history_type(s > s1 ? std::max(d0, env) : d0);
-    d = dn;
-    return force_of(s, T(dn));
+    // (& and |, not && and ||: no branch for the vectoriser to if-convert.)
+    const bool was = d >= 1.0f;
+    const bool grows = !was & (s > s1) & ((s >= sc) | (sc * (s - s1) > d0 * s * (sc - s1)));
+    const bool broken = was | (s >= sc);
+    const T cs = c * s, secant = s < T(0) ? cs : (T(1) - d0) * cs;
+    const T f = grows ? (c * s1 / (sc - s1)) * (sc - s) : secant;  // (the quotient: a constant of the loop)
+    return {broken ? T(0) : f, grows, broken};
+  }
+  /// The damage where trial() says it grows: the envelope's,
+  /// sc (s - s1) / (s (sc - s1)), rounded to float, and 1 (broken) only
+  /// for s >= sc (below it at most the float before 1, so that the bond
+  /// breaks exactly where trial() says).
+  void commit(T s, history_type& d) const noexcept {
+    if (s >= sc) {
+      d = 1.0f;
+      return;
+    }
+    const history_type e = history_type(std::clamp(sc * (s - s1) / (s * (sc - s1)), T(0), T(1)));
+    d = std::min(std::max(d, e), below_one);
   }
   /// Force density at stretch s with the current damage (no update).
   T force(T s, history_type d) const noexcept { return force_of(s, T(d)); }
@@ -146,7 +165,7 @@ public:
   std::array<double, 4> parameters() const noexcept { return {double(c), double(s1), double(sc), delta}; }
 };
 
-static_assert(BondLaw<BilinearSoftening<double>>);
-static_assert(BondLaw<BilinearSoftening<float>>);
+static_assert(BondLawWithTrial<BilinearSoftening<double>>);
+static_assert(BondLawWithTrial<BilinearSoftening<float>>);
 
 }  // namespace pdem
