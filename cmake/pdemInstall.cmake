@@ -4,6 +4,8 @@
 #   <prefix>/share/cmake/pdem/pdemConfig.cmake     find_package(pdem CONFIG)
 #   <prefix>/share/cmake/pdem/pdemConfigVersion.cmake
 #   <prefix>/share/cmake/pdem/pdemTargets.cmake    pdem::pdem
+#   <prefix>/share/cmake/pdem/pdemMpiTargets.cmake pdem::mpi (component "mpi",
+#                                                  when built with an MPI)
 #   <prefix>/share/cmake/pdem/Findnanoflann.cmake  for find_dependency(nanoflann)
 #
 # share/, not lib/: the package is architecture-independent (header-only).
@@ -20,6 +22,15 @@ install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/"
 install(EXPORT pdemTargets
   NAMESPACE pdem::
   DESTINATION "${PDEM_INSTALL_CMAKEDIR}")
+# The MPI layer, its own export set: find_package(pdem COMPONENTS mpi) loads
+# it (and finds MPI); a serial user never needs an MPI.
+if(TARGET pdem_mpi)
+  set_target_properties(pdem_mpi PROPERTIES EXPORT_NAME mpi)
+  install(TARGETS pdem_mpi EXPORT pdemMpiTargets)
+  install(EXPORT pdemMpiTargets
+    NAMESPACE pdem::
+    DESTINATION "${PDEM_INSTALL_CMAKEDIR}")
+endif()
 
 configure_package_config_file(
   "${PROJECT_SOURCE_DIR}/cmake/pdemConfig.cmake.in"

@@ -52,7 +52,8 @@ run_step("configure ${CONSUMER_SOURCE_DIR}"
     "-DCMAKE_BUILD_TYPE=${config}"
     "-DCMAKE_PREFIX_PATH=${prefix}"
     -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
-    "-DPDEM_EXPECTED_VERSION=${PDEM_VERSION}")
+    "-DPDEM_EXPECTED_VERSION=${PDEM_VERSION}"
+    "-DPDEM_CONSUMER_MPI=${CONSUMER_MPI}")
 
 file(STRINGS "${build}/CMakeCache.txt" pdem_dir_line REGEX "^pdem_DIR:")
 string(REGEX REPLACE "^pdem_DIR:[A-Z]+=" "" pdem_dir "${pdem_dir_line}")
@@ -75,3 +76,16 @@ if(NOT consumer_exe)
   message(FATAL_ERROR "install_consumer: pdem_consumer was not built in ${build}")
 endif()
 run_step("run ${consumer_exe}" "${consumer_exe}")
+
+# The MPI component: one rank, started as a singleton (no mpiexec); Open MPI
+# is told to accept root, as the MPI tests do.
+if(CONSUMER_MPI)
+  find_program(consumer_mpi_exe pdem_consumer_mpi
+    PATHS "${build}" "${build}/${config}"
+    NO_DEFAULT_PATH NO_CACHE)
+  if(NOT consumer_mpi_exe)
+    message(FATAL_ERROR "install_consumer: pdem_consumer_mpi was not built in ${build}")
+  endif()
+  run_step("run ${consumer_mpi_exe}" "${CMAKE_COMMAND}" -E env OMPI_ALLOW_RUN_AS_ROOT=1
+    OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "${consumer_mpi_exe}")
+endif()

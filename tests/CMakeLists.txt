@@ -94,7 +94,8 @@ list(LENGTH pdem_test_sources pdem_test_count)
 message(STATUS "pdem: ${pdem_test_count} test executable(s) from tests/**/*_test.cpp")
 
 # install_consumer: `cmake --install` this build into a scratch prefix, then
-# configure, build and run tests/install/ against it with find_package(pdem).
+# configure, build and run tests/install/ against it with find_package(pdem)
+# (and, when this build has pdem::mpi, with its component "mpi").
 add_test(NAME install_consumer
   COMMAND "${CMAKE_COMMAND}"
     "-DPDEM_BINARY_DIR=${PROJECT_BINARY_DIR}"
@@ -104,6 +105,7 @@ add_test(NAME install_consumer
     "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer"
     "-DCONSUMER_GENERATOR=${CMAKE_GENERATOR}"
     "-DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+    "-DCONSUMER_MPI=$<TARGET_EXISTS:pdem_mpi>"
     -P "${PROJECT_SOURCE_DIR}/cmake/pdemInstallConsumerTest.cmake")
 set_tests_properties(install_consumer PROPERTIES
   TIMEOUT 600
