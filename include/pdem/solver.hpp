@@ -955,27 +955,37 @@ private:
       const Law law = laws[body[i0]];
       alignas(64) T ax[M], ay[M], az[M];
       alignas(64) index_t ni[M];
-      alignas(64) history_type hb[M];  // updated histories (law.update)
-      alignas(64) T sb[M];              // stretches and change flags (law.trial)
+      // Per run: updated histories (law.update), or stretches and change
+      // flags (law.trial).
+      alignas(64) history_type hb[M];
+      alignas(64) T sb[M];
       alignas(64) index_t cb[M];
       for (int t = 0; t < L; ++t) {
         ax[t] = ay[t] = az[t] = T(0);
         ni[t] = 0;
       }
-      const T* __restrict uxi = ux + i0;
-      const T* __restrict uyi = uy + i0;
-      const T* __restrict uzi = uz + i0;
-      const T* __restrict fvi = fvol + i0;
       for (std::uint32_t q = rrun[r]; q < rrun[r + 1]; ++q) {
         const detail::BondRuns::Run u = runs[q];
         const std::size_t o = u.code;  // the offset's id (build_stencil)
         const T ex = tex[o], ey = tey[o], ez = tez[o], il0 = til0[o], l0 = PV ? tl0[o] : T(0);
-        const T* __restrict uxj = uxi + u.D;
-        const T* __restrict uyj = uyi + u.D;
-        const T* __restrict uzj = uzi + u.D;
-        const T* __restrict vj = vol + i0 + u.D;
-        const T* __restrict fvj = fvol + i0 + u.D;
-        history_type* __restrict H = khist + (rslot[q] - u.t0);
+        // The run's first node a and its neighbour b: node a + t is bonded
+        // to b + t, its history is slot rslot[q] + t, its sums are row
+        // entry u.t0 + t.
+        const std::size_t a = i0 + std::size_t(u.t0), b = std::size_t(std::ptrdiff_t(a) + u.D);
+        const T* __restrict uxi = ux + a;
+        const T* __restrict uyi = uy + a;
+        const T* __restrict uzi = uz + a;
+        const T* __restrict fvi = fvol + a;
+        const T* __restrict uxj = ux + b;
+        const T* __restrict uyj = uy + b;
+        const T* __restrict uzj = uz + b;
+        const T* __restrict vj = vol + b;
+        const T* __restrict fvj = fvol + b;
+        history_type* __restrict H = khist + rslot[q];
+        T* __restrict rx = ax + u.t0;
+        T* __restrict ry = ay + u.t0;
+        T* __restrict rz = az + u.t0;
+        index_t* __restrict rn = ni + u.t0;
         // No `omp simd` on these loops: under it GCC 12 keeps the variables
         // passed by reference and the change flag in arrays on the stack,
         // 15-30 % slower than its own vectoriser, which keeps them in
@@ -984,7 +994,7 @@ private:
           // The vector lanes only read the history (law.trial); the law's
           // commit runs, after the loop, for the bonds that break or soften.
           int changes = 0;
-          for (int t = u.t0; t < u.t0 + u.len; ++t) {
+          for (int t = 0; t < u.len; ++t) {
             T dx, dy, dz;
             const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
             const T st = detail::lattice_stretch(l, il0);
@@ -996,24 +1006,23 @@ private:
             if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
             else w = vj[t];
             const T c = tr.force * w / l;
-            ax[t] += c * dx;
-            ay[t] += c * dy;
-            az[t] += c * dz;
-            ni[t] += tr.broken ? 0 : 1;
+            rx[t] += c * dx;
+            ry[t] += c * dy;
+            rz[t] += c * dz;
+            rn[t] += tr.broken ? 0 : 1;
           }
           if (changes) {  // the run's nodes are this row's own
             for (int t = 0; t < u.len; ++t) {
-              if (!cb[u.t0 + t]) continue;
-              const offset_t p = rslot[q] + t;
-              law.commit(sb[u.t0 + t], khist[p]);
-              hist[std::size_t(off[i0 + std::size_t(u.t0 + t)] + spos[p])] = khist[p];
+              if (!cb[t]) continue;
+              law.commit(sb[t], H[t]);
+              hist[std::size_t(off[a + std::size_t(t)] + spos[rslot[q] + t])] = H[t];
             }
           }
         } else {
           // law.update in the lanes; the updated histories go to a buffer on
           // the stack, and to the slots only when one of them changed.
           int changed = 0;
-          for (int t = u.t0; t < u.t0 + u.len; ++t) {
+          for (int t = 0; t < u.len; ++t) {
             T dx, dy, dz;
             const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
             const history_type h0 = H[t];
@@ -1025,16 +1034,15 @@ private:
             if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
             else w = vj[t];
             const T c = fd * w / l;
-            ax[t] += c * dx;
-            ay[t] += c * dy;
-            az[t] += c * dz;
-            ni[t] += Law::is_broken(hk) ? 0 : 1;
+            rx[t] += c * dx;
+            ry[t] += c * dy;
+            rz[t] += c * dz;
+            rn[t] += Law::is_broken(hk) ? 0 : 1;
           }
           if (changed) {
             for (int t = 0; t < u.len; ++t) {
-              const offset_t p = rslot[q] + t;
-              khist[p] = hb[u.t0 + t];
-              hist[std::size_t(off[i0 + std::size_t(u.t0 + t)] + spos[p])] = hb[u.t0 + t];
+              H[t] = hb[t];
+              hist[std::size_t(off[a + std::size_t(t)] + spos[rslot[q] + t])] = hb[t];
             }
           }
         }
