@@ -8,7 +8,6 @@
 #include <pdem/contact/contact_engine.hpp>
 #include <pdem/contact/no_contact.hpp>
 #include <pdem/contact/wall.hpp>
-#include <pdem/detail/dispatch.hpp>
 #include <pdem/detail/parallel.hpp>
 #include <pdem/detail/bond_runs.hpp>
 #include <pdem/energy/energy_account.hpp>
@@ -990,60 +989,50 @@ private:
         // passed by reference and the change flag in arrays on the stack,
         // 15-30 % slower than its own vectoriser, which keeps them in
         // registers (-fno-math-errno).
-        if constexpr (BondLawWithTrial<Law>) {
-          // The vector lanes only read the history (law.trial); the law's
-          // commit runs, after the loop, for the bonds that break or soften.
-          int changes = 0;
-          for (int t = 0; t < u.len; ++t) {
-            T dx, dy, dz;
-            const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
-            const T st = detail::lattice_stretch(l, il0);
+        // With law.trial (BondLawWithTrial) the lanes only read the history
+        // and the law's commit runs, after the loop, for the bonds that
+        // break or soften; with law.update the updated histories go to a
+        // buffer on the stack, and to the slots only when one changed.
+        int changed = 0;
+        for (int t = 0; t < u.len; ++t) {
+          T dx, dy, dz;
+          const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
+          const T st = detail::lattice_stretch(l, il0);
+          T fd;
+          bool intact;
+          if constexpr (BondLawWithTrial<Law>) {
             const BondTrial<T> tr = law.trial(st, H[t]);
             sb[t] = st;
             cb[t] = tr.changes ? 1 : 0;
-            changes |= tr.changes ? 1 : 0;
-            T w;
-            if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
-            else w = vj[t];
-            const T c = tr.force * w / l;
-            rx[t] += c * dx;
-            ry[t] += c * dy;
-            rz[t] += c * dz;
-            rn[t] += tr.broken ? 0 : 1;
-          }
-          if (changes) {  // the run's nodes are this row's own
-            for (int t = 0; t < u.len; ++t) {
-              if (!cb[t]) continue;
-              law.commit(sb[t], H[t]);
-              hist[std::size_t(off[a + std::size_t(t)] + spos[rslot[q] + t])] = H[t];
-            }
-          }
-        } else {
-          // law.update in the lanes; the updated histories go to a buffer on
-          // the stack, and to the slots only when one of them changed.
-          int changed = 0;
-          for (int t = 0; t < u.len; ++t) {
-            T dx, dy, dz;
-            const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
+            changed |= tr.changes ? 1 : 0;
+            fd = tr.force;
+            intact = !tr.broken;
+          } else {
             const history_type h0 = H[t];
             history_type hk = h0;
-            const T fd = law.update(detail::lattice_stretch(l, il0), hk);
+            fd = law.update(st, hk);
             hb[t] = hk;
             changed |= hk != h0 ? 1 : 0;
-            T w;
-            if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
-            else w = vj[t];
-            const T c = fd * w / l;
-            rx[t] += c * dx;
-            ry[t] += c * dy;
-            rz[t] += c * dz;
-            rn[t] += Law::is_broken(hk) ? 0 : 1;
+            intact = !Law::is_broken(hk);
           }
-          if (changed) {
-            for (int t = 0; t < u.len; ++t) {
+          T w;
+          if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
+          else w = vj[t];
+          const T c = fd * w / l;
+          rx[t] += c * dx;
+          ry[t] += c * dy;
+          rz[t] += c * dz;
+          rn[t] += intact ? 1 : 0;
+        }
+        if (changed) {  // the run's nodes are this row's own
+          for (int t = 0; t < u.len; ++t) {
+            if constexpr (BondLawWithTrial<Law>) {
+              if (!cb[t]) continue;
+              law.commit(sb[t], H[t]);
+            } else {
               H[t] = hb[t];
-              hist[std::size_t(off[a + std::size_t(t)] + spos[rslot[q] + t])] = hb[t];
             }
+            hist[std::size_t(off[a + std::size_t(t)] + spos[rslot[q] + t])] = H[t];
           }
         }
       }
