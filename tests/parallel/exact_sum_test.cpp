@@ -39,6 +39,12 @@ TEST_CASE("exact sum: what plain summation loses") {
   const double tiny = std::numeric_limits<double>::denorm_min();
   CHECK(sum_of({tiny, tiny, tiny}) == 3 * tiny);
   CHECK(sum_of({std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(), tiny}) == tiny);
+  // Across the subnormal/normal boundary: the smallest normal less the
+  // smallest subnormal is the largest subnormal.
+  const double min_normal = std::numeric_limits<double>::min();
+  CHECK(same_bits(sum_of({min_normal, -tiny}), std::nextafter(min_normal, 0.0)));
+  CHECK(same_bits(sum_of({std::nextafter(min_normal, 0.0), tiny}), min_normal));
+  CHECK(same_bits(sum_of({-0.0, 0.0, -0.0}), 0.0));
   CHECK(sum_of({}) == 0.0);
   CHECK(sum_of({-2.5, -0.5}) == -3.0);
 }

@@ -17,16 +17,19 @@
 /// double total = a.value();  // within 2 ulp of the exact sum, the same bits in any order
 /// @endcode
 ///
-/// Cost: 12-15 ns per term on Zen 3, 14-16 times a plain double sum
-/// (bench/bench_parallel.cpp: a split into three 32-bit pieces), 600 bytes
-/// per accumulator; not for per-bond loops, for sums of a few thousand
-/// terms per step or fewer.
+/// Cost: 3.3 ns per term on Zen 3 for 1,000 terms, 5.9 ns for 100,000 of
+/// exponents spread over 2^+-40; 3.5-6 times a plain double sum
+/// (bench/bench_parallel.cpp). The term's bits are read directly and split
+/// into three 32-bit pieces; frexp/ldexp made it 20-23 ns. 600 bytes per
+/// accumulator. Not for per-bond loops; per-node sums are affordable
+/// (0.6 ms for 100,000 nodes).
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace pdem::parallel {
@@ -36,24 +39,25 @@ public:
   /// Adds `v` exactly. Infinities and NaN are counted apart and give the
   /// IEEE result of the sum (inf + -inf = NaN).
   void add(double v) noexcept {
-    if (!std::isfinite(v)) {
-      if (std::isnan(v)) ++m_nan;
-      else if (v > 0) ++m_pinf;
-      else ++m_ninf;
+    // Read off the bits: v = M 2^(pos - 1074) with the integer M < 2^53 and
+    // pos >= 0 (every double is a multiple of 2^-1074). A normal number has
+    // M = 2^52 + mantissa and pos = exponent field - 1; a subnormal has
+    // M = mantissa and pos = 0.
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &v, sizeof bits);
+    const unsigned ex = unsigned(bits >> 52) & 0x7ffu;
+    std::uint64_t a = bits & ((std::uint64_t(1) << 52) - 1);
+    const bool neg = (bits >> 63) != 0;
+    if (ex == 0x7ffu) {  // infinity or NaN
+      if (a != 0) ++m_nan;
+      else if (neg) ++m_ninf;
+      else ++m_pinf;
       return;
     }
-    if (v == 0.0) return;
-    int e = 0;
-    const double m = std::frexp(v, &e);  // v = m 2^e, 0.5 <= |m| < 1
-    // v = M 2^(e - 53) with the integer |M| < 2^53; bit position of M's
-    // lowest bit above 2^-1074: e - 53 + 1074 >= 0 for every double.
-    const auto M = static_cast<std::int64_t>(std::ldexp(m, 53));
-    int pos = e - 53 + kBias;
-    const bool neg = M < 0;
-    std::uint64_t a = static_cast<std::uint64_t>(neg ? -M : M);
-    if (pos < 0) {  // a subnormal: a multiple of 2^-1074, so these bits are zero
-      a >>= -pos;
-      pos = 0;
+    int pos = 0;
+    if (ex != 0) {
+      a |= std::uint64_t(1) << 52;
+      pos = int(ex) - 1;
     }
     // Deposit a 2^pos into 32-bit limbs: a < 2^53 shifted by < 32 bits
     // spans three limbs.
@@ -65,7 +69,6 @@ public:
     for (std::size_t k = 0; k < 3; ++k) m_limb[limb + k] += neg ? -piece[k] : piece[k];
     if (++m_adds >= kNormalizeEvery) normalize();
   }
-
   /// Adds every term of `o` (as if they had been added here).
   void merge(const ExactSum& o) noexcept {
     ExactSum t = o;
