@@ -23,5 +23,12 @@ endforeach()
 add_executable(pdem_peer pdem_peer.cpp)
 target_link_libraries(pdem_peer PRIVATE pdem::pdem pdem_warnings pdem_native pdem_vector_math)
 
+# The distributed PD step (docs/scaling.md), when pdem::mpi is built:
+# mpirun -np R build/bench/pdem_mpi_step --per-D N --steps S.
+if(TARGET pdem_mpi)
+  add_executable(pdem_mpi_step mpi_step.cpp)
+  target_link_libraries(pdem_mpi_step PRIVATE pdem::mpi pdem_warnings pdem_native pdem_vector_math)
+endif()
+
 list(LENGTH pdem_bench_sources pdem_n)
 message(STATUS "pdem: ${pdem_n} benchmark(s) from bench/bench_*.cpp")

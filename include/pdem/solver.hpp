@@ -126,8 +126,20 @@ public:
 
   /// Advances one time step.
   void step() {
+    step_with([] {});
+  }
+
+  /// step(), calling `before_forces()` before each force evaluation, once
+  /// the displacements are those the forces are evaluated at (after the
+  /// drift): a distributed run refreshes its ghosts' displacements there
+  /// (pdem::mpi, set_owned_nodes()). An empty callable costs nothing.
+  template <class F>
+  void step_with(F&& before_forces) {
     const bool refreshed = m_forces_stale;
-    if (m_forces_stale) compute_forces();
+    if (m_forces_stale) {
+      before_forces();
+      compute_forces();
+    }
     if (m_cfg.energy_account) m_energy.begin_step(*this, refreshed);
     // The integrator turns the free nodes (its rotation hooks, or Velocity
     // Verlet's half kicks), around the drift as the translation.
@@ -140,6 +152,7 @@ public:
       m_contact.advance_walls(m_time + m_dt, m_dt);
       m_contact.set_history_dt(m_dt);  // only this evaluation advances the tangential history
     }
+    before_forces();
     compute_forces();
     if constexpr (Contact::enabled) m_contact.set_history_dt(0.0);
     if (m_cfg.energy_account) m_energy.after_force(std::as_const(*this));
@@ -157,6 +170,45 @@ public:
   void run(long long n) {
     for (long long k = 0; k < n; ++k) step();
   }
+
+  /// Distributed runs (docs/scaling.md): this solver holds every node but
+  /// evaluates the bond forces only where they are read, for the nodes
+  /// with `own[i] != 0` (on the lattice, the whole bond rows that hold
+  /// one; the others' results are not read), and the watchdog checks only
+  /// those. Their forces, histories and intact counts are then bitwise the
+  /// serial run's as long as the displacements of their bond neighbours
+  /// are (refreshed in step_with()'s callable): each node sums its own
+  /// row in row order. The other nodes' state is left unspecified. Empty
+  /// (the default): every node. Refused, with the reason, for contact
+  /// laws, the energy account and integrators other than VelocityVerlet,
+  /// which need the other ranks' nodes (not yet distributed).
+  void set_owned_nodes(std::span<const std::uint8_t> own) {
+    if (!own.empty()) {
+      if (own.size() != m_state.size())
+        throw InvalidArgument("set_owned_nodes flags", std::to_string(own.size()),
+                              "needs one flag per node (" + std::to_string(m_state.size()) + ")");
+      if constexpr (Contact::enabled)
+        throw InvalidArgument("set_owned_nodes contact law", "enabled", "contact across ranks is not distributed yet");
+      if constexpr (!std::is_same_v<Integ, VelocityVerlet>)
+        throw InvalidArgument("set_owned_nodes integrator", "not VelocityVerlet",
+                              "only VelocityVerlet is distributed yet (the others use sums over every node)");
+      if (m_cfg.energy_account)
+        throw InvalidArgument("SolverConfig::energy_account", "true",
+                              "the energy account is not distributed yet (set_owned_nodes): set it to false");
+    }
+    m_owned.assign(own.begin(), own.end());
+    m_row_active.clear();
+    if (!m_owned.empty() && m_lattice) {
+      const detail::BondRuns& R = m_runs;
+      m_row_active.assign(R.num_rows(), 0);
+      for (std::size_t r = 0; r < R.num_rows(); ++r)
+        for (index_t i = R.row_begin[r]; i < R.row_begin[r + 1]; ++i)
+          if (m_owned[std::size_t(i)]) m_row_active[r] = 1;
+    }
+    m_forces_stale = true;
+  }
+  /// The flags of set_owned_nodes() (empty: every node).
+  const std::vector<std::uint8_t>& owned_nodes() const noexcept { return m_owned; }
 
   /// Evaluates the forces of the current configuration into `state().f`
   /// (bond forces, then contact). Called by step(); public for tests.
@@ -946,9 +998,11 @@ private:
     T* __restrict fz = m_state.f.z.data();
     index_t* __restrict intact = m_intact.data();
     const Law* laws = m_laws.data();
+    const std::uint8_t* active = m_row_active.empty() ? nullptr : m_row_active.data();
     constexpr int M = detail::BondRuns::max_row;
 #pragma omp parallel for if (m_state.size() > detail::omp_min_bond_nodes) schedule(static)
     for (std::size_t r = 0; r < nrows; ++r) {
+      if (active && !active[r]) continue;  // a row no one reads (set_owned_nodes)
       const std::size_t i0 = std::size_t(rbeg[r]);
       const int L = int(rbeg[r + 1] - rbeg[r]);
       const Law law = laws[body[i0]];
@@ -1085,8 +1139,10 @@ private:
     index_t* __restrict intact = m_intact.data();
     std::uint8_t* __restrict dead = m_dead_row.data();
     const Law* laws = m_laws.data();
+    const std::uint8_t* own = m_owned.empty() ? nullptr : m_owned.data();
 #pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(dynamic, 512)
     for (std::size_t i = 0; i < n; ++i) {
+      if (own && !own[i]) continue;  // not read (set_owned_nodes)
       if (dead[i]) {
         fx[i] = fy[i] = fz[i] = T(0);
         intact[i] = 0;
@@ -1132,10 +1188,12 @@ private:
     for (std::size_t i = 0; i < n; ++i) {
       const T v2 = m_state.v.x[i] * m_state.v.x[i] + m_state.v.y[i] * m_state.v.y[i] + m_state.v.z[i] * m_state.v.z[i];
       const T u = m_state.u.x[i] + m_state.u.y[i] + m_state.u.z[i];
-      bad |= (!(v2 <= vmax2) || !std::isfinite(u)) ? 1 : 0;
+      const bool mine = m_owned.empty() || m_owned[i];
+      bad |= (mine && (!(v2 <= vmax2) || !std::isfinite(u))) ? 1 : 0;
     }
     if (!bad) return;
     for (std::size_t i = 0; i < n; ++i) {
+      if (!m_owned.empty() && !m_owned[i]) continue;
       const Vec3d v = m_state.v.get(i), u = m_state.u.get(i);
       const bool finite = v.allFinite() && u.allFinite();
       if (finite && v.squaredNorm() <= m_max_speed * m_max_speed) continue;
@@ -1166,6 +1224,8 @@ private:
   // then skips them: a broken bond stays broken, BondLaw); cleared whenever
   // the history may have been changed from outside (bond_history(), a load).
   std::vector<std::uint8_t> m_dead_row;
+  std::vector<std::uint8_t> m_owned;       // set_owned_nodes(): evaluated nodes (empty: all)
+  std::vector<std::uint8_t> m_row_active;  // per run-table row: holds an owned node
   // Lattice stencil (build_stencil): the offset id of each bond (m_sid) and
   // the offsets' table; codes pack n in 5 bits per component while building.
   using stencil_t = std::uint16_t;

@@ -20,6 +20,7 @@
 /// @endcode
 
 #include <pdem/errors.hpp>
+#include <pdem/types.hpp>
 
 #include <algorithm>
 #include <array>
@@ -148,6 +149,25 @@ inline Partition rcb(std::span<const double> x, std::span<const double> y, std::
   std::iota(idx.begin(), idx.end(), std::size_t(0));
   detail::rcb_split({{x, y, z}, w}, idx, 0, n, 0, parts, out);
   return out;
+}
+
+/// The bisection of a distributed run (docs/scaling.md): the nodes of the
+/// solver `s` (reference positions), weighted by their bond counts so that
+/// the parts have equal bond work, cut across the lattice rows only. Rows
+/// run along x, the lattice's fill order, and a row split between parts
+/// would be evaluated by both (Solver::set_owned_nodes), so x takes no part
+/// in the cuts.
+template <class S>
+Partition rcb_across_rows(const S& s, int parts) {
+  const auto& fam = s.families();
+  const std::size_t n = s.num_nodes();
+  std::vector<double> x0(n, 0.0), y(n), z(n), w(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    y[i] = double(s.state().X.y[i]);
+    z[i] = double(s.state().X.z[i]);
+    w[i] = double(std::max<offset_t>(1, fam.offsets[i + 1] - fam.offsets[i]));
+  }
+  return rcb(x0, y, z, w, parts);
 }
 
 }  // namespace pdem::parallel

@@ -1,0 +1,137 @@
+// The DC disc's PD step distributed over MPI ranks (docs/scaling.md): each
+// rank holds the whole disc, owns its part of a recursive coordinate
+// bisection weighted by bond counts, evaluates the bond rows it reads
+// (Solver::set_owned_nodes) and refreshes its ghosts' displacements before
+// each force evaluation (mpi::HaloExchange). PMB in double, no contact,
+// velocity Verlet, the disc of docs/model.md 5.1 (D = 50 mm, t = 25 mm) at
+// h = D / per-D. Prints one line (rank 0):
+//
+//   pdem_mpi_step: ranks=R threads=T nodes=N bonds=B steps=S s_per_step=...
+//     comm_s_per_step=... bytes_per_step_per_rank=... rows_evaluated=... imbalance=...
+//
+// s_per_step is the slowest rank's wall time per step; comm_s_per_step the
+// slowest rank's time in the exchange; bytes_per_step_per_rank the mean
+// bytes a rank sends per step; rows_evaluated the bond rows every rank
+// evaluates together, over the disc's rows (1 = no row twice).
+//
+//   OMP_NUM_THREADS=2 build/bench/pdem_mpi_step --per-D 64 --steps 40
+//   OMP_NUM_THREADS=1 mpirun -np 2 build/bench/pdem_mpi_step --per-D 64 --steps 40
+#include <pdem/mpi/halo_exchange.hpp>
+#include <pdem/pdem.hpp>
+
+#include <mpi.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace {
+
+constexpr double kD = 0.05, kT = 0.025;
+
+[[noreturn]] void usage(const std::string& why) {
+  std::fprintf(stderr, "pdem_mpi_step: %s\nusage: pdem_mpi_step [--per-D N] [--steps S]\n", why.c_str());
+  MPI_Abort(MPI_COMM_WORLD, 2);
+  std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  int per_d = 64, steps = 40;
+  for (int a = 1; a < argc; ++a) {
+    const std::string k = argv[a];
+    if (a + 1 >= argc) usage("missing value after " + k);
+    const int v = std::atoi(argv[++a]);
+    if (k == "--per-D") per_d = v;
+    else if (k == "--steps") steps = v;
+    else usage("unknown option " + k);
+    if (v < 1) usage(k + " must be >= 1, got " + argv[a]);
+  }
+  int threads = 1;
+#ifdef _OPENMP
+  threads = omp_get_max_threads();
+#endif
+  using Law = pdem::Pmb<double>;
+  pdem::Scene scene(kD / per_d);
+  scene.add_body(pdem::Cylinder({0, 0, 0}, {0, 1, 0}, 0.5 * kD, kT), pdem::Material{}, "disc");
+  const pdem::Horizon hz(scene.h(), 3.0);
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  cfg.dt = 1e-6;
+  cfg.energy_account = false;
+  pdem::Solver<Law> s(scene, Law::from_material(4.5e6, 12.0, hz), cfg);
+  const double lx = 2.0 * std::numbers::pi / kD;
+  s.set_velocity([&](const pdem::Vec3d& X) { return pdem::Vec3d(1e-3 * std::sin(lx * X.x()), 0, 0); });
+
+  const auto& fam = s.families();
+  const std::size_t n = s.num_nodes();
+  const auto& x = s.state().X.x;
+  const auto& y = s.state().X.y;
+  const auto& z = s.state().X.z;
+  const auto part = pdem::parallel::rcb_across_rows(s, size);
+  const auto plan = pdem::parallel::bond_halo(fam, part.owner, size);
+  pdem::mpi::HaloExchange ex(plan, rank, MPI_COMM_WORLD);
+  std::vector<std::uint8_t> own(n);
+  for (std::size_t i = 0; i < n; ++i) own[i] = part.owner[i] == rank ? 1 : 0;
+  if (size > 1) s.set_owned_nodes(own);
+  // Rows a rank evaluates: those holding a node it owns (the lattice rows
+  // are the runs of consecutive nodes one step apart along x).
+  long rows = 0, rows_mine = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool starts = i == 0 || std::abs(x[i] - x[i - 1] - scene.h()) > 1e-9 * scene.h() || y[i] != y[i - 1] ||
+                        z[i] != z[i - 1];
+    if (starts) ++rows;
+    bool mine = false;
+    for (std::size_t j = i; j < n; ++j) {
+      if (j > i && (std::abs(x[j] - x[j - 1] - scene.h()) > 1e-9 * scene.h() || y[j] != y[j - 1] || z[j] != z[j - 1]))
+        break;
+      mine = mine || own[j];
+    }
+    if (starts && mine) ++rows_mine;
+  }
+  double comm = 0.0;
+  auto refresh = [&] {
+    if (size == 1) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto& u = s.state().u;
+    ex.exchange(u.x);
+    ex.exchange(u.y);
+    ex.exchange(u.z);
+    comm += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  s.step_with(refresh);  // first evaluation outside the timing
+  comm = 0.0;
+  const std::size_t bytes0 = ex.bytes_sent();
+  MPI_Barrier(MPI_COMM_WORLD);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) s.step_with(refresh);
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double sec_max = 0.0, comm_max = 0.0, bytes_sum = 0.0;
+  const double bytes = double(ex.bytes_sent() - bytes0);
+  long rows_sum = 0;
+  MPI_Reduce(&sec, &sec_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+  MPI_Reduce(&comm, &comm_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+  MPI_Reduce(&bytes, &bytes_sum, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+  MPI_Reduce(&rows_mine, &rows_sum, 1, MPI_LONG, MPI_SUM, 0, MPI_COMM_WORLD);
+  if (rank == 0)
+    std::printf(
+        "pdem_mpi_step: ranks=%d threads=%d nodes=%zu bonds=%zu steps=%d s_per_step=%.6f comm_s_per_step=%.6f "
+        "bytes_per_step_per_rank=%.0f rows_evaluated=%.4f imbalance=%.4f\n",
+        size, threads, n, s.num_bonds(), steps, sec_max / steps, comm_max / steps, bytes_sum / steps / size,
+        double(rows_sum) / double(rows), part.imbalance());
+  MPI_Finalize();
+  return 0;
+}
