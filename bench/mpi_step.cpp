@@ -107,9 +107,7 @@ int main(int argc, char** argv) {
     if (size == 1) return;
     const auto t0 = std::chrono::steady_clock::now();
     auto& u = s.state().u;
-    ex.exchange(u.x);
-    ex.exchange(u.y);
-    ex.exchange(u.z);
+    ex.exchange(u.x, u.y, u.z);  // one message per neighbour
     comm += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   s.step_with(refresh);  // first evaluation outside the timing

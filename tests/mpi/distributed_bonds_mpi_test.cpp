@@ -82,9 +82,7 @@ TEST_CASE_TEMPLATE("distributed bonds: the owned nodes are bitwise the serial ru
   s.set_owned_nodes(own);
   auto refresh = [&] {
     auto& u = s.state().u;
-    ex.exchange(u.x);
-    ex.exchange(u.y);
-    ex.exchange(u.z);
+    ex.exchange(u.x, u.y, u.z);
   };
   for (int k = 0; k < steps; ++k) s.step_with(refresh);
 

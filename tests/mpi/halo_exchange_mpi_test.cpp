@@ -2,7 +2,7 @@
 // parts and halo plan of a 23 x 13 x 9 lattice (horizon 3 h), writes only
 // its own nodes of a field, exchanges, and then holds its ghosts' values
 // with the owners' bits (and nothing else of other ranks); the bytes sent
-// are the plan's send lists.
+// are the plan's send lists. The same for three fields sent in one message.
 #define DOCTEST_CONFIG_IMPLEMENT
 #include <doctest/doctest.h>
 
@@ -64,6 +64,22 @@ TEST_CASE("mpi halo exchange: ghosts hold their owners' values, bit for bit, and
   CHECK(ex.bytes_sent() == expect);
   if (size == 1) CHECK(ghosts.empty());
   else CHECK_FALSE(ghosts.empty());
+
+  // Three fields in one message per neighbour: each ghost gets each field's
+  // owner value (no component mixed up), for three times the bytes.
+  std::vector<double> fa(n, NAN), fb(n, NAN), fc(n, NAN);
+  for (std::size_t g = 0; g < n; ++g)
+    if (part.owner[g] == rank) fa[g] = value(g), fb[g] = -value(g), fc[g] = 0.5 * value(g) + 1.0;
+  ex.exchange(fa, fb, fc);
+  std::size_t wrong3 = 0;
+  for (std::size_t g = 0; g < n; ++g) {
+    if (part.owner[g] != rank && !is_ghost.count(pdem::index_t(g))) continue;
+    const double want[3] = {value(g), -value(g), 0.5 * value(g) + 1.0};
+    const double have[3] = {fa[g], fb[g], fc[g]};
+    if (std::memcmp(want, have, sizeof want) != 0) ++wrong3;
+  }
+  CHECK(wrong3 == 0);
+  CHECK(ex.bytes_sent() == 4 * expect);
 }
 
 #include "mpi_doctest_main.hpp"

@@ -45,24 +45,14 @@ public:
 
   /// Fills this rank's ghosts of `field` (indexed by global node id) with
   /// their owners' values. Collective over the ranks that share a halo.
-  void exchange(std::span<double> field) {
-    std::vector<MPI_Request> req;
-    req.reserve(m_in.size() + m_out.size());
-    for (auto& m : m_in) {
-      m.buffer.resize(m.nodes.size());
-      req.emplace_back();
-      check(MPI_Irecv(m.buffer.data(), int(m.buffer.size()), MPI_DOUBLE, m.rank, kTag, m_comm, &req.back()), "MPI_Irecv");
-    }
-    for (auto& m : m_out) {
-      m.buffer.resize(m.nodes.size());
-      for (std::size_t k = 0; k < m.nodes.size(); ++k) m.buffer[k] = field[std::size_t(m.nodes[k])];
-      req.emplace_back();
-      check(MPI_Isend(m.buffer.data(), int(m.buffer.size()), MPI_DOUBLE, m.rank, kTag, m_comm, &req.back()), "MPI_Isend");
-      m_bytes += m.buffer.size() * sizeof(double);
-    }
-    check(MPI_Waitall(int(req.size()), req.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
-    for (const auto& m : m_in)
-      for (std::size_t k = 0; k < m.nodes.size(); ++k) field[std::size_t(m.nodes[k])] = m.buffer[k];
+  void exchange(std::span<double> field) { exchange_fields({&field, 1}); }
+
+  /// The same for several fields at once, in one message per neighbour
+  /// (node by node, the fields interleaved): a vector's three components
+  /// cost one message latency instead of three.
+  void exchange(std::span<double> a, std::span<double> b, std::span<double> c) {
+    const std::span<double> f[3] = {a, b, c};
+    exchange_fields(f);
   }
 
   /// Bytes this rank has sent so far.
@@ -72,6 +62,29 @@ public:
 
 private:
   static constexpr int kTag = 7101;
+
+  void exchange_fields(std::span<const std::span<double>> fields) {
+    const std::size_t nf = fields.size();
+    std::vector<MPI_Request> req;
+    req.reserve(m_in.size() + m_out.size());
+    for (auto& m : m_in) {
+      m.buffer.resize(m.nodes.size() * nf);
+      req.emplace_back();
+      check(MPI_Irecv(m.buffer.data(), int(m.buffer.size()), MPI_DOUBLE, m.rank, kTag, m_comm, &req.back()), "MPI_Irecv");
+    }
+    for (auto& m : m_out) {
+      m.buffer.resize(m.nodes.size() * nf);
+      for (std::size_t k = 0; k < m.nodes.size(); ++k)
+        for (std::size_t c = 0; c < nf; ++c) m.buffer[k * nf + c] = fields[c][std::size_t(m.nodes[k])];
+      req.emplace_back();
+      check(MPI_Isend(m.buffer.data(), int(m.buffer.size()), MPI_DOUBLE, m.rank, kTag, m_comm, &req.back()), "MPI_Isend");
+      m_bytes += m.buffer.size() * sizeof(double);
+    }
+    check(MPI_Waitall(int(req.size()), req.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
+    for (const auto& m : m_in)
+      for (std::size_t k = 0; k < m.nodes.size(); ++k)
+        for (std::size_t c = 0; c < nf; ++c) fields[c][std::size_t(m.nodes[k])] = m.buffer[k * nf + c];
+  }
   struct Message {
     int rank;
     std::vector<index_t> nodes;
