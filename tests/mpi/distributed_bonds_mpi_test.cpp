@@ -121,7 +121,8 @@ TEST_CASE_TEMPLATE("distributed bonds: the owned nodes are bitwise the serial ru
       ++cross;
       cross_broken += Law::is_broken(serial.bond_history()[std::size_t(k)]) ? 1 : 0;
     }
-  MESSAGE(broken << " of " << fam.num_bonds() << " bonds broken in the serial run, " << cross_broken << " of the " << cross << " across z = 8 h");
+  MESSAGE(broken << " of " << fam.num_bonds() << " bonds broken in the serial run, " << cross_broken << " of the "
+                 << cross << " across z = 8 h");
   // Through fracture: the crack from the notch crossed the bar's section at
   // z = 8 h (on 2 ranks, the rank boundary); a quarter of it is the notch.
   CHECK(cross_broken > 0.95 * double(cross));
@@ -130,24 +131,6 @@ TEST_CASE_TEMPLATE("distributed bonds: the owned nodes are bitwise the serial ru
   if (size > 1) CHECK(ex.bytes_sent() > 0);
 }
 
-TEST_CASE("distributed bonds: set_owned_nodes refuses what is not distributed yet, naming it") {
-  pdem::Scene scene(h);
-  scene.add_body(pdem::Box(Vec3d::Zero(), Vec3d(6 * h, 6 * h, 6 * h)), pdem::Material{}, "box");
-  pdem::SolverConfig cfg;
-  cfg.quiet = true;
-  const pdem::Horizon hz(h);
-  const double c = pdem::micromodulus(E, hz, pdem::Calibration::lattice);
-  cfg.energy_account = false;
-  pdem::Solver<pdem::Pmb<double>> s(scene, pdem::Pmb<double>(c, 0.01, hz.delta()), cfg);
-  const std::vector<std::uint8_t> few(3, 1);
-  CHECK_THROWS_WITH_AS(s.set_owned_nodes(few), doctest::Contains("one flag per node"), pdem::InvalidArgument);
-  pdem::Solver<pdem::Pmb<double>, pdem::HertzMindlin<double>> sc(scene, pdem::Pmb<double>(c, 0.01, hz.delta()), cfg);
-  const std::vector<std::uint8_t> all(sc.num_nodes(), 1);
-  CHECK_THROWS_WITH_AS(sc.set_owned_nodes(all), doctest::Contains("contact across ranks"), pdem::InvalidArgument);
-  cfg.energy_account = true;
-  pdem::Solver<pdem::Pmb<double>> se(scene, pdem::Pmb<double>(c, 0.01, hz.delta()), cfg);
-  CHECK_THROWS_WITH_AS(se.set_owned_nodes(all), doctest::Contains("energy_account"), pdem::InvalidArgument);
-  CHECK_NOTHROW(se.set_owned_nodes({}));  // every node: always allowed
-}
+// What set_owned_nodes refuses is tested serially (tests/stability/refusal_test.cpp).
 
 #include "mpi_doctest_main.hpp"

@@ -18,6 +18,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -282,4 +283,43 @@ TEST_CASE_TEMPLATE("bond runs: a damaging run is bitwise the same on 1 and 2 thr
   CHECK(same_bits(a.state().u.y, b.state().u.y));
   CHECK(same_bits(a.state().f.z, b.state().f.z));
   CHECK(same_bits(a.bond_history(), b.bond_history()));
+}
+
+// parallel::rcb_across_rows, the bisection of a distributed run
+// (docs/scaling.md), cuts across these rows only: a row is the nodes one step
+// apart along x with the same y and z (the fill order), so no row has two
+// owners, and the parts' weights are their nodes' bond counts.
+TEST_CASE("rcb across rows: no lattice row is split, and the parts weigh their bond counts") {
+  pdem::Scene scene(h);
+  scene.add_body(pdem::Box(pdem::Vec3d::Zero(), pdem::Vec3d(20 * h, 7 * h, 5 * h)), pdem::Material{}, "box");
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  const pdem::Horizon hz(h);
+  pdem::Solver<pdem::Pmb<double>> s(scene, pdem::Pmb<double>(1e18, 0.01, hz.delta()), cfg);
+  const auto& X = s.state().X;
+  const auto& fam = s.families();
+  for (int parts : {2, 3, 4, 7}) {
+    CAPTURE(parts);
+    const auto p = pdem::parallel::rcb_across_rows(s, parts);
+    REQUIRE(p.parts() == parts);
+    std::vector<double> weight(std::size_t(parts), 0.0);
+    long split = 0;
+    for (std::size_t i = 0; i < s.num_nodes(); ++i) {
+      weight[std::size_t(p.owner[i])] += double(fam.offsets[i + 1] - fam.offsets[i]);
+      const bool same_row = i > 0 && std::abs(X.x[i] - X.x[i - 1] - h) < 1e-9 && X.y[i] == X.y[i - 1] &&
+                            X.z[i] == X.z[i - 1];
+      if (same_row && p.owner[i] != p.owner[i - 1]) ++split;
+    }
+    CHECK(split == 0);
+    for (int q = 0; q < parts; ++q) CHECK(weight[std::size_t(q)] == doctest::Approx(p.weight[std::size_t(q)]));
+    if (parts == 2) {
+      // Whole rows move between the parts, so two parts differ by at most
+      // the heaviest plane of rows across the cut (here y, the longer side).
+      std::vector<double> plane(7, 0.0);
+      for (std::size_t i = 0; i < s.num_nodes(); ++i)
+        plane[std::size_t(std::lround(X.y[i] / h - 0.5))] += double(fam.offsets[i + 1] - fam.offsets[i]);
+      const double heaviest = *std::max_element(plane.begin(), plane.end());
+      CHECK(std::abs(weight[0] - weight[1]) <= heaviest);
+    }
+  }
 }

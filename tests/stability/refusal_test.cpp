@@ -5,6 +5,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <string>
@@ -41,7 +42,8 @@ struct Refusal {
 }  // namespace
 
 TEST_CASE("refused up front with the reason: horizon below one spacing, dt above the limit with strict_dt, bad dt and "
-          "safety, non-finite loads, mismatched or unphysical laws and materials, ADR without stiffness") {
+          "safety, non-finite loads, mismatched or unphysical laws and materials, ADR without stiffness, what "
+          "set_owned_nodes cannot distribute yet") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::vector<Refusal> cases = {
       {"m_ratio < 1 (no neighbour inside the horizon)", "Horizon.m_ratio", "must be >= 1",
@@ -146,6 +148,33 @@ TEST_CASE("refused up front with the reason: horizon below one spacing, dt above
          REQUIRE(probe.stable_dt_limit() != DtLimit::bond);
          c.dt = 0.99 * probe.bond_stable_dt();
          Solver<Pmb<double>, HertzMindlin<double>> x(s, pmb(), c);
+       }},
+      // Distributed runs (Solver::set_owned_nodes, docs/scaling.md): what
+      // is not distributed yet is refused, not run wrongly.
+      {"set_owned_nodes with a flag count that is not the node count", "set_owned_nodes flags", "one flag per node",
+       [] {
+         SolverConfig c = quiet();
+         c.energy_account = false;
+         Solver<Pmb<double>> s(block(), pmb(), c);
+         s.set_owned_nodes(std::vector<std::uint8_t>(3, 1));
+       }},
+      {"set_owned_nodes with a contact law", "set_owned_nodes contact law", "contact across ranks",
+       [] {
+         Solver<Pmb<double>, HertzMindlin<double>> s(block(), pmb(), quiet());
+         s.set_owned_nodes(std::vector<std::uint8_t>(s.num_nodes(), 1));
+       }},
+      {"set_owned_nodes with an integrator that sums over every node", "set_owned_nodes integrator",
+       "only VelocityVerlet",
+       [] {
+         SolverConfig c = quiet();
+         c.energy_account = false;
+         Solver<Pmb<double>, NoContact, CellListSearch, AdaptiveDynamicRelaxation> s(block(), pmb(), c);
+         s.set_owned_nodes(std::vector<std::uint8_t>(s.num_nodes(), 1));
+       }},
+      {"set_owned_nodes with the energy account", "SolverConfig::energy_account", "not distributed yet",
+       [] {
+         Solver<Pmb<double>> s(block(), pmb(), quiet());
+         s.set_owned_nodes(std::vector<std::uint8_t>(s.num_nodes(), 1));
        }},
   };
   for (const Refusal& r : cases) {
