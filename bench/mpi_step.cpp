@@ -88,19 +88,20 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < n; ++i) own[i] = part.owner[i] == rank ? 1 : 0;
   if (size > 1) s.set_owned_nodes(own);
   // Rows a rank evaluates: those holding a node it owns (the lattice rows
-  // are the runs of consecutive nodes one step apart along x).
+  // are the runs of consecutive nodes one step apart along x). One pass:
+  // a row ends where the next node does not continue it.
+  auto continues = [&](std::size_t i) {  // node i continues node i - 1's row
+    return std::abs(x[i] - x[i - 1] - scene.h()) <= 1e-9 * scene.h() && y[i] == y[i - 1] && z[i] == z[i - 1];
+  };
   long rows = 0, rows_mine = 0;
+  bool mine = false;
   for (std::size_t i = 0; i < n; ++i) {
-    const bool starts = i == 0 || std::abs(x[i] - x[i - 1] - scene.h()) > 1e-9 * scene.h() || y[i] != y[i - 1] ||
-                        z[i] != z[i - 1];
-    if (starts) ++rows;
-    bool mine = false;
-    for (std::size_t j = i; j < n; ++j) {
-      if (j > i && (std::abs(x[j] - x[j - 1] - scene.h()) > 1e-9 * scene.h() || y[j] != y[j - 1] || z[j] != z[j - 1]))
-        break;
-      mine = mine || own[j];
+    mine = mine || own[i];
+    if (i + 1 == n || !continues(i + 1)) {
+      ++rows;
+      rows_mine += mine ? 1 : 0;
+      mine = false;
     }
-    if (starts && mine) ++rows_mine;
   }
   double comm = 0.0;
   auto refresh = [&] {
