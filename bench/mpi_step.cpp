@@ -1,21 +1,31 @@
-// The DC disc's PD step distributed over MPI ranks (docs/scaling.md): each
+// The DC disc's step distributed over MPI ranks (docs/scaling.md): each
 // rank holds the whole disc, owns its part of a recursive coordinate
-// bisection weighted by bond counts, evaluates the bond rows it reads
-// (Solver::set_owned_nodes) and refreshes its ghosts' displacements before
-// each force evaluation (mpi::HaloExchange). PMB in double, no contact,
-// velocity Verlet, the disc of docs/model.md 5.1 (D = 50 mm, t = 25 mm) at
-// h = D / per-D. Prints one line (rank 0):
+// bisection weighted by bond counts (parallel::rcb_across_rows), and
+// evaluates the bond rows it reads. PMB in double, velocity Verlet, the
+// disc of docs/model.md 5.1 (D = 50 mm, t = 25 mm) at h = D / per-D.
 //
-//   pdem_mpi_step: ranks=R threads=T nodes=N bonds=B steps=S s_per_step=...
+// Without --contact: no contact law; the ghosts' displacements are
+// refreshed before each force evaluation with mpi::HaloExchange
+// (Solver::set_owned_nodes, step_with). With --contact: the paper's scene,
+// the disc with its 45-degree pre-crack between two platens
+// (Hertz-Mindlin, the lower platen moving up at 0.05 m/s), distributed with
+// Solver::distribute over mpi::Communicator, which also exchanges the
+// contact pairs' nodes and sums the platen reactions exactly. Prints one
+// line (rank 0):
+//
+//   pdem_mpi_step: ranks=R threads=T contact=0|1 nodes=N bonds=B steps=S s_per_step=...
 //     comm_s_per_step=... bytes_per_step_per_rank=... rows_evaluated=... imbalance=...
 //
 // s_per_step is the slowest rank's wall time per step; comm_s_per_step the
-// slowest rank's time in the exchange; bytes_per_step_per_rank the mean
-// bytes a rank sends per step; rows_evaluated the bond rows every rank
-// evaluates together, over the disc's rows (1 = no row twice).
+// slowest rank's time in the exchanges and collectives (waiting included);
+// bytes_per_step_per_rank the mean bytes a rank sends per step (point to
+// point; --contact adds one allgather and one allreduce a step);
+// rows_evaluated the bond rows every rank evaluates together, over the
+// disc's rows (1 = no row twice).
 //
-//   OMP_NUM_THREADS=2 build/bench/pdem_mpi_step --per-D 64 --steps 40
-//   OMP_NUM_THREADS=1 mpirun -np 2 build/bench/pdem_mpi_step --per-D 64 --steps 40
+//   OMP_NUM_THREADS=2 build/bench/pdem_mpi_step --per-D 64 --steps 40 [--contact]
+//   OMP_NUM_THREADS=1 mpirun -np 2 build/bench/pdem_mpi_step --per-D 64 --steps 40 [--contact]
+#include <pdem/mpi/communicator.hpp>
 #include <pdem/mpi/halo_exchange.hpp>
 #include <pdem/pdem.hpp>
 
@@ -38,41 +48,16 @@ namespace {
 constexpr double kD = 0.05, kT = 0.025;
 
 [[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr, "pdem_mpi_step: %s\nusage: pdem_mpi_step [--per-D N] [--steps S]\n", why.c_str());
+  std::fprintf(stderr, "pdem_mpi_step: %s\nusage: pdem_mpi_step [--per-D N] [--steps S] [--contact]\n", why.c_str());
   MPI_Abort(MPI_COMM_WORLD, 2);
   std::exit(2);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
+template <class S>
+void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  int per_d = 64, steps = 40;
-  for (int a = 1; a < argc; ++a) {
-    const std::string k = argv[a];
-    if (a + 1 >= argc) usage("missing value after " + k);
-    const int v = std::atoi(argv[++a]);
-    if (k == "--per-D") per_d = v;
-    else if (k == "--steps") steps = v;
-    else usage("unknown option " + k);
-    if (v < 1) usage(k + " must be >= 1, got " + argv[a]);
-  }
-  int threads = 1;
-#ifdef _OPENMP
-  threads = omp_get_max_threads();
-#endif
-  using Law = pdem::Pmb<double>;
-  pdem::Scene scene(kD / per_d);
-  scene.add_body(pdem::Cylinder({0, 0, 0}, {0, 1, 0}, 0.5 * kD, kT), pdem::Material{}, "disc");
-  const pdem::Horizon hz(scene.h(), 3.0);
-  pdem::SolverConfig cfg;
-  cfg.quiet = true;
-  cfg.dt = 1e-6;
-  cfg.energy_account = false;
-  pdem::Solver<Law> s(scene, Law::from_material(4.5e6, 12.0, hz), cfg);
   const double lx = 2.0 * std::numbers::pi / kD;
   s.set_velocity([&](const pdem::Vec3d& X) { return pdem::Vec3d(1e-3 * std::sin(lx * X.x()), 0, 0); });
 
@@ -84,9 +69,13 @@ int main(int argc, char** argv) {
   const auto part = pdem::parallel::rcb_across_rows(s, size);
   const auto plan = pdem::parallel::bond_halo(fam, part.owner, size);
   pdem::mpi::HaloExchange ex(plan, rank, MPI_COMM_WORLD);
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
   std::vector<std::uint8_t> own(n);
   for (std::size_t i = 0; i < n; ++i) own[i] = part.owner[i] == rank ? 1 : 0;
-  if (size > 1) s.set_owned_nodes(own);
+  if (size > 1) {
+    if (contact) s.distribute(part.owner, comm);
+    else s.set_owned_nodes(own);
+  }
   // Rows a rank evaluates: those holding a node it owns (the lattice rows
   // are the runs of consecutive nodes one step apart along x). One pass:
   // a row ends where the next node does not continue it.
@@ -103,34 +92,87 @@ int main(int argc, char** argv) {
       mine = false;
     }
   }
-  double comm = 0.0;
+  double comm_s = 0.0;
   auto refresh = [&] {
-    if (size == 1) return;
+    if (size == 1 || contact) return;  // distribute() exchanges by itself
     const auto t0 = std::chrono::steady_clock::now();
     auto& u = s.state().u;
     ex.exchange(u.x, u.y, u.z);  // one message per neighbour
-    comm += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    comm_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   s.step_with(refresh);  // first evaluation outside the timing
-  comm = 0.0;
-  const std::size_t bytes0 = ex.bytes_sent();
+  comm_s = 0.0;
+  const double comm0 = comm.seconds();
+  const std::size_t bytes0 = ex.bytes_sent() + comm.bytes_sent();
   MPI_Barrier(MPI_COMM_WORLD);
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) s.step_with(refresh);
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  comm_s += comm.seconds() - comm0;
   double sec_max = 0.0, comm_max = 0.0, bytes_sum = 0.0;
-  const double bytes = double(ex.bytes_sent() - bytes0);
+  const double bytes = double(ex.bytes_sent() + comm.bytes_sent() - bytes0);
   long rows_sum = 0;
   MPI_Reduce(&sec, &sec_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
-  MPI_Reduce(&comm, &comm_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+  MPI_Reduce(&comm_s, &comm_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   MPI_Reduce(&bytes, &bytes_sum, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
   MPI_Reduce(&rows_mine, &rows_sum, 1, MPI_LONG, MPI_SUM, 0, MPI_COMM_WORLD);
   if (rank == 0)
     std::printf(
-        "pdem_mpi_step: ranks=%d threads=%d nodes=%zu bonds=%zu steps=%d s_per_step=%.6f comm_s_per_step=%.6f "
-        "bytes_per_step_per_rank=%.0f rows_evaluated=%.4f imbalance=%.4f\n",
-        size, threads, n, s.num_bonds(), steps, sec_max / steps, comm_max / steps, bytes_sum / steps / size,
-        double(rows_sum) / double(rows), part.imbalance());
+        "pdem_mpi_step: ranks=%d threads=%d contact=%d nodes=%zu bonds=%zu steps=%d s_per_step=%.6f "
+        "comm_s_per_step=%.6f bytes_per_step_per_rank=%.0f rows_evaluated=%.4f imbalance=%.4f\n",
+        size, threads, contact ? 1 : 0, n, s.num_bonds(), steps, sec_max / steps, comm_max / steps,
+        bytes_sum / steps / size, double(rows_sum) / double(rows), part.imbalance());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  int per_d = 64, steps = 40;
+  bool contact = false;
+  for (int a = 1; a < argc; ++a) {
+    const std::string k = argv[a];
+    if (k == "--contact") {
+      contact = true;
+      continue;
+    }
+    if (a + 1 >= argc) usage("missing value after " + k);
+    const int v = std::atoi(argv[++a]);
+    if (k == "--per-D") per_d = v;
+    else if (k == "--steps") steps = v;
+    else usage("unknown option " + k);
+    if (v < 1) usage(k + " must be >= 1, got " + argv[a]);
+  }
+  int threads = 1;
+#ifdef _OPENMP
+  threads = omp_get_max_threads();
+#endif
+  using Law = pdem::Pmb<double>;
+  const double h = kD / per_d;
+  pdem::Scene scene(h);
+  scene.add_body(pdem::Cylinder({0, 0, 0}, {0, 1, 0}, 0.5 * kD, kT), pdem::Material{}, "disc");
+  const pdem::Horizon hz(scene.h(), 3.0);
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  cfg.dt = 1e-6;
+  cfg.energy_account = false;
+  const Law law = Law::from_material(4.5e6, 12.0, hz);
+  if (!contact) {
+    pdem::Solver<Law> s(scene, law, cfg);
+    run(s, scene, false, steps, threads);
+  } else {
+    // The paper's 15 mm pre-crack at 45 degrees through the thickness, and
+    // the platens tangent to the disc.
+    const pdem::Vec3d dir(std::cos(std::numbers::pi / 4), 0, std::sin(std::numbers::pi / 4));
+    scene.add_precrack(pdem::Polygon::rectangle(pdem::Vec3d::Zero(), 0.0075 * dir, pdem::Vec3d(0, 0.5 * kT + h, 0)));
+    const auto& b = scene.bodies().front().bounds;
+    pdem::Solver<Law, pdem::HertzMindlin<double>> s(scene, law, pdem::HertzMindlin<double>{}, cfg);
+    s.add_wall(pdem::Wall{.point = pdem::Vec3d(0, 0, b.lo.z() - 0.5 * h), .normal = pdem::Vec3d(0, 0, 1),
+                          .velocity = pdem::Vec3d(0, 0, 0.05), .friction = 0.5, .name = "lower"});
+    s.add_wall(pdem::Wall{.point = pdem::Vec3d(0, 0, b.hi.z() + 0.5 * h), .normal = pdem::Vec3d(0, 0, -1),
+                          .velocity = pdem::Vec3d::Zero(), .friction = 0.5, .name = "upper"});
+    run(s, scene, true, steps, threads);
+  }
   MPI_Finalize();
   return 0;
 }

@@ -50,6 +50,7 @@
 #include <pdem/io/checkpoint.hpp>
 #include <pdem/io/checkpoint_schedule.hpp>
 #include <pdem/io/run_checkpoint.hpp>
+#include <pdem/parallel/communicator.hpp>
 #include <pdem/parallel/exact_sum.hpp>
 #include <pdem/parallel/halo.hpp>
 #include <pdem/parallel/rcb.hpp>

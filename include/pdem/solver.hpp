@@ -14,6 +14,8 @@
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/velocity_verlet.hpp>
+#include <pdem/parallel/communicator.hpp>
+#include <pdem/parallel/halo.hpp>
 #include <pdem/scene/scene.hpp>
 #include <pdem/search/cell_list.hpp>
 #include <pdem/search/families.hpp>
@@ -25,12 +27,14 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <limits>
 #include <span>
 #include <sstream>
 #include <string>
 #include <type_traits>
+#include <typeinfo>
 #include <utility>
 #include <vector>
 
@@ -171,7 +175,9 @@ public:
     for (long long k = 0; k < n; ++k) step();
   }
 
-  /// Distributed runs (docs/scaling.md): this solver holds every node but
+  /// The bond stage of a distributed run, with the exchange left to the
+  /// caller (distribute() does it all, contact included; docs/scaling.md):
+  /// this solver holds every node but
   /// evaluates the bond forces only where they are read, for the nodes
   /// with `own[i] != 0` (on the lattice, the whole bond rows that hold
   /// one; the others' results are not read), and the watchdog checks only
@@ -180,32 +186,100 @@ public:
   /// are (refreshed in step_with()'s callable): each node sums its own
   /// row in row order. The other nodes' state is left unspecified. Empty
   /// (the default): every node. Refused, with the reason, for contact
-  /// laws, the energy account and integrators other than VelocityVerlet,
-  /// which need the other ranks' nodes (not yet distributed).
+  /// laws (use distribute()), the energy account and integrators other
+  /// than VelocityVerlet, which need the other ranks' nodes (not yet
+  /// distributed).
   void set_owned_nodes(std::span<const std::uint8_t> own) {
     if (!own.empty()) {
       if (own.size() != m_state.size())
         throw InvalidArgument("set_owned_nodes flags", std::to_string(own.size()),
                               "needs one flag per node (" + std::to_string(m_state.size()) + ")");
       if constexpr (Contact::enabled)
-        throw InvalidArgument("set_owned_nodes contact law", "enabled", "contact across ranks is not distributed yet");
-      if constexpr (!std::is_same_v<Integ, VelocityVerlet>)
-        throw InvalidArgument("set_owned_nodes integrator", "not VelocityVerlet",
-                              "only VelocityVerlet is distributed yet (the others use sums over every node)");
-      if (m_cfg.energy_account)
-        throw InvalidArgument("SolverConfig::energy_account", "true",
-                              "the energy account is not distributed yet (set_owned_nodes): set it to false");
+        throw InvalidArgument("set_owned_nodes contact law", "enabled",
+                              "contact across ranks needs Solver::distribute (it sends the pairs' nodes)");
+      refuse_undistributed("set_owned_nodes");
     }
-    m_owned.assign(own.begin(), own.end());
-    m_row_active.clear();
-    if (!m_owned.empty() && m_lattice) {
-      const detail::BondRuns& R = m_runs;
-      m_row_active.assign(R.num_rows(), 0);
-      for (std::size_t r = 0; r < R.num_rows(); ++r)
-        for (index_t i = R.row_begin[r]; i < R.row_begin[r + 1]; ++i)
-          if (m_owned[std::size_t(i)]) m_row_active[r] = 1;
+    own_nodes(own);
+  }
+
+  /// Distributed run over the ranks of `comm` (docs/scaling.md): this rank
+  /// steps the nodes with `owner[i] == comm.rank()` (every rank passes the
+  /// same `owner`, e.g. parallel::rcb_across_rows(solver, comm.size()).owner)
+  /// and the solver exchanges what it needs itself: before each force
+  /// evaluation the owners send their nodes' displacements to the ranks
+  /// whose bond rows read them, and the contact stage (if any) gathers the
+  /// ranks' breaks, new candidates and moved nodes, keeps the serial run's
+  /// lists, sends the nodes of the pairs across ranks (u, v, omega) and
+  /// sums the wall reactions exactly over the ranks. The owned nodes' state,
+  /// the wall forces and num_contacts() are then bitwise the serial run's
+  /// on any number of ranks; the other nodes' state here is unspecified.
+  /// Every rank still holds the whole scene (memory is not divided yet).
+  /// Call it on every rank, before the first step, with the same scene;
+  /// every step() is then collective. Refused, naming why: an owner array
+  /// of the wrong size or with ranks outside [0, size), a rank that owns
+  /// no node, a lattice row split between ranks, ranks whose scenes or
+  /// builds differ, the energy account and integrators other than
+  /// VelocityVerlet.
+  void distribute(std::span<const int> owner, parallel::Communicator& comm) {
+    const int me = comm.rank(), P = comm.size();
+    const std::size_t n = m_state.size();
+    if (owner.size() != n)
+      throw InvalidArgument("distribute owner", std::to_string(owner.size()) + " entries",
+                            "needs one rank per node (" + std::to_string(n) + ")");
+    std::vector<std::size_t> count(std::size_t(P), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (owner[i] < 0 || owner[i] >= P)
+        throw InvalidArgument("distribute owner[" + std::to_string(i) + "]", std::to_string(owner[i]),
+                              "must be a rank in [0, " + std::to_string(P) + ")");
+      ++count[std::size_t(owner[i])];
     }
-    m_forces_stale = true;
+    for (int q = 0; q < P; ++q)
+      if (count[std::size_t(q)] == 0)
+        throw InvalidArgument("distribute ranks", std::to_string(P),
+                              "rank " + std::to_string(q) + " owns no node (" + std::to_string(n) +
+                                  " nodes): run on fewer ranks or partition again");
+    if (m_lattice)
+      for (std::size_t r = 0; r < m_runs.num_rows(); ++r)
+        for (index_t i = m_runs.row_begin[r] + 1; i < m_runs.row_begin[r + 1]; ++i)
+          if (owner[std::size_t(i)] != owner[std::size_t(m_runs.row_begin[r])])
+            throw InvalidArgument("distribute owner[" + std::to_string(i) + "]", std::to_string(owner[std::size_t(i)]),
+                                  "splits a lattice row between ranks " + std::to_string(owner[std::size_t(i)]) +
+                                      " and " + std::to_string(owner[std::size_t(m_runs.row_begin[r])]) +
+                                      ": partition with parallel::rcb_across_rows");
+    refuse_undistributed("distribute");
+    check_same_run(owner, comm);
+    std::vector<std::uint8_t> own(n);
+    for (std::size_t i = 0; i < n; ++i) own[i] = owner[i] == me ? 1 : 0;
+    own_nodes(own);
+    const parallel::HaloPlan plan = parallel::bond_halo(m_fam, owner, P);
+    m_dist.comm = &comm;
+    m_dist.send.assign(std::size_t(P), {});
+    m_dist.recv.assign(std::size_t(P), {});
+    m_dist.sbuf.assign(std::size_t(P), {});
+    m_dist.rbuf.assign(std::size_t(P), {});
+    for (int q = 0; q < P; ++q) {
+      if (q == me) continue;
+      m_dist.send[std::size_t(q)] = plan.send[std::size_t(me)][std::size_t(q)];
+      m_dist.recv[std::size_t(q)] = plan.send[std::size_t(q)][std::size_t(me)];
+    }
+    if constexpr (Contact::enabled) {
+      const history_type* hist = m_hist.data();
+      m_contact.distribute(owner, comm, m_fam, m_intact,
+                           [hist](offset_t k) { return !Law::is_broken(hist[std::size_t(k)]); });
+    }
+  }
+  /// The communicator of distribute() (null: a serial run).
+  parallel::Communicator* communicator() const noexcept { return m_dist.comm; }
+  /// Nodes whose displacements this rank receives for its bond rows each evaluation.
+  std::size_t bond_ghosts() const noexcept {
+    std::size_t g = 0;
+    for (const auto& r : m_dist.recv) g += r.size();
+    return g;
+  }
+  /// Nodes whose state this rank receives for its contact pairs (0 without contact).
+  std::size_t contact_ghosts() const noexcept {
+    if constexpr (Contact::enabled) return m_contact.contact_ghosts();
+    else return 0;
   }
   /// The flags of set_owned_nodes() (empty: every node).
   const std::vector<std::uint8_t>& owned_nodes() const noexcept { return m_owned; }
@@ -214,6 +288,7 @@ public:
   /// (bond forces, then contact). Called by step(); public for tests.
   void compute_forces() {
     m_forces_stale = false;
+    if (m_dist.comm) exchange_bond_ghosts();
     if (m_cfg.partial_volume) {
       if (m_cfg.surface_correction) bond_forces<true, true>(); else bond_forces<true, false>();
     } else {
@@ -1178,6 +1253,91 @@ private:
 
   // ----------------------------------------------------------- watchdog
 
+  void refuse_undistributed(const char* who) const {
+    if constexpr (!std::is_same_v<Integ, VelocityVerlet>)
+      throw InvalidArgument(std::string(who) + " integrator", "not VelocityVerlet",
+                            "only VelocityVerlet is distributed yet (the others use sums over every node)");
+    if (m_cfg.energy_account)
+      throw InvalidArgument("SolverConfig::energy_account", "true",
+                            std::string("the energy account is not distributed yet (") + who + "): set it to false");
+  }
+
+  void own_nodes(std::span<const std::uint8_t> own) {
+    m_owned.assign(own.begin(), own.end());
+    m_row_active.clear();
+    if (!m_owned.empty() && m_lattice) {
+      const detail::BondRuns& R = m_runs;
+      m_row_active.assign(R.num_rows(), 0);
+      for (std::size_t r = 0; r < R.num_rows(); ++r)
+        for (index_t i = R.row_begin[r]; i < R.row_begin[r + 1]; ++i)
+          if (m_owned[std::size_t(i)]) m_row_active[r] = 1;
+    }
+    m_forces_stale = true;
+  }
+
+  // A bad launch stops on every rank alike instead of hanging or running
+  // apart: ranks of different builds (scalar, laws, compiler) or scenes
+  // (nodes, bonds, positions, the partition) or step. FNV-1a hashes,
+  // gathered and compared with rank 0's.
+  void check_same_run(std::span<const int> owner, parallel::Communicator& comm) const {
+    std::uint64_t hb = 1469598103934665603ull, hs = hb;
+    auto mix = [](std::uint64_t& h, const void* p, std::size_t bytes) {
+      const auto* c = static_cast<const unsigned char*>(p);
+      for (std::size_t k = 0; k < bytes; ++k) h = (h ^ c[k]) * 1099511628211ull;
+    };
+    const std::string build = std::string(__VERSION__) + " " + typeid(Solver).name();
+    mix(hb, build.data(), build.size());
+    for (const auto* f : {&m_state.X.x, &m_state.X.y, &m_state.X.z}) mix(hs, f->data(), f->size() * sizeof(T));
+    mix(hs, m_fam.offsets.data(), m_fam.offsets.size() * sizeof(offset_t));
+    mix(hs, owner.data(), owner.size() * sizeof(int));
+    mix(hs, &m_dt, sizeof m_dt);
+    mix(hs, &m_step, sizeof m_step);
+    // 32-bit halves: exact in the doubles of the gather.
+    const double mine[5] = {double(hb >> 32), double(hb & 0xffffffffu), double(hs >> 32), double(hs & 0xffffffffu),
+                            double(m_state.size())};
+    std::vector<double> all;
+    std::vector<int> counts;
+    comm.allgather(mine, all, counts);
+    for (int q = 1; q < comm.size(); ++q) {
+      const double* r = all.data() + 5 * q;
+      if (r[0] != all[0] || r[1] != all[1])
+        throw InvalidArgument("distribute build", "rank " + std::to_string(q),
+                              "was built differently from rank 0 (compiler, scalar type or laws): launch one executable");
+      if (r[2] != all[2] || r[3] != all[3] || r[4] != all[4])
+        throw InvalidArgument("distribute scene", "rank " + std::to_string(q),
+                              "holds another scene, partition, time step or step than rank 0 (" +
+                                  std::to_string(std::size_t(r[4])) + " nodes, rank 0: " +
+                                  std::to_string(std::size_t(all[4])) + "): give every rank the same input");
+    }
+  }
+
+  // Before each force evaluation of a distributed run: the displacements
+  // that this rank's bond rows read from other ranks' nodes.
+  void exchange_bond_ghosts() {
+    DistBonds& d = m_dist;
+    const std::size_t P = d.send.size();
+    for (std::size_t q = 0; q < P; ++q) {
+      std::vector<double>& b = d.sbuf[q];
+      b.resize(3 * d.send[q].size());
+      std::size_t c = 0;
+      for (index_t g : d.send[q]) {
+        b[c++] = double(m_state.u.x[std::size_t(g)]);
+        b[c++] = double(m_state.u.y[std::size_t(g)]);
+        b[c++] = double(m_state.u.z[std::size_t(g)]);
+      }
+      d.rbuf[q].resize(3 * d.recv[q].size());
+    }
+    d.comm->exchange(d.sbuf, d.rbuf);
+    for (std::size_t q = 0; q < P; ++q) {
+      std::size_t c = 0;
+      for (index_t g : d.recv[q]) {
+        m_state.u.x[std::size_t(g)] = T(d.rbuf[q][c++]);
+        m_state.u.y[std::size_t(g)] = T(d.rbuf[q][c++]);
+        m_state.u.z[std::size_t(g)] = T(d.rbuf[q][c++]);
+      }
+    }
+  }
+
   // Stops the run when a node's velocity or displacement is non-finite or a
   // node moves faster than max_speed: explicit integration has diverged.
   void watchdog() const {
@@ -1226,6 +1386,13 @@ private:
   std::vector<std::uint8_t> m_dead_row;
   std::vector<std::uint8_t> m_owned;       // set_owned_nodes(): evaluated nodes (empty: all)
   std::vector<std::uint8_t> m_row_active;  // per run-table row: holds an owned node
+  // distribute(): the transport and the bond ghosts' lists per rank.
+  struct DistBonds {
+    parallel::Communicator* comm = nullptr;
+    std::vector<std::vector<index_t>> send, recv;
+    std::vector<std::vector<double>> sbuf, rbuf;
+  };
+  DistBonds m_dist;
   // Lattice stencil (build_stencil): the offset id of each bond (m_sid) and
   // the offsets' table; codes pack n in 5 bits per component while building.
   using stencil_t = std::uint16_t;

@@ -32,6 +32,39 @@ SolverConfig quiet() {
   return c;
 }
 
+// A stand-in for `size` ranks that all hold this process's scene, except
+// that rank 1 reports another build (tamper 1) or scene (tamper 2): what a
+// bad launch looks like to Solver::distribute's check.
+class FakeRanks final : public parallel::Communicator {
+public:
+  FakeRanks(int size, int tamper) : m_size(size), m_tamper(tamper) {}
+  int rank() const noexcept override { return 0; }
+  int size() const noexcept override { return m_size; }
+  void allgather(std::span<const double> mine, std::vector<double>& all, std::vector<int>& counts) override {
+    all.clear();
+    for (int q = 0; q < m_size; ++q) all.insert(all.end(), mine.begin(), mine.end());
+    counts.assign(std::size_t(m_size), int(mine.size()));
+    if (m_tamper > 0) all[mine.size() + (m_tamper == 1 ? 0 : 2)] += 1.0;
+  }
+  void allreduce_sum(std::span<std::int64_t>) override {}
+  void exchange(std::span<const std::vector<double>>, std::span<std::vector<double>>) override {}
+
+private:
+  int m_size, m_tamper;
+};
+
+using DemPmb = Solver<Pmb<double>, HertzMindlin<double>>;
+
+// distribute() on FakeRanks(size, tamper) with `owner` (empty: a bisection).
+void distribute_on(int size, int tamper, std::vector<int> owner, bool energy = false) {
+  SolverConfig c = quiet();
+  c.energy_account = energy;
+  DemPmb s(block(), pmb(), c);
+  if (owner.empty()) owner = parallel::rcb_across_rows(s, size).owner;
+  FakeRanks ranks(size, tamper);
+  s.distribute(owner, ranks);
+}
+
 struct Refusal {
   std::string what;       // the combination
   const char* parameter;  // the parameter the message must name
@@ -43,7 +76,7 @@ struct Refusal {
 
 TEST_CASE("refused up front with the reason: horizon below one spacing, dt above the limit with strict_dt, bad dt and "
           "safety, non-finite loads, mismatched or unphysical laws and materials, ADR without stiffness, what "
-          "set_owned_nodes cannot distribute yet") {
+          "set_owned_nodes cannot distribute yet, bad launches of distribute") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::vector<Refusal> cases = {
       {"m_ratio < 1 (no neighbour inside the horizon)", "Horizon.m_ratio", "must be >= 1",
@@ -176,6 +209,30 @@ TEST_CASE("refused up front with the reason: horizon below one spacing, dt above
          Solver<Pmb<double>> s(block(), pmb(), quiet());
          s.set_owned_nodes(std::vector<std::uint8_t>(s.num_nodes(), 1));
        }},
+      // Bad launches of a distributed run (Solver::distribute) stop every
+      // rank alike, naming why (tests/mpi/ runs the good ones).
+      {"distribute with an owner count that is not the node count", "distribute owner", "one rank per node",
+       [] { distribute_on(2, 0, std::vector<int>(7, 0)); }},
+      {"distribute with an owner outside the ranks", "distribute owner[0]", "must be a rank in [0, 2)",
+       [] {
+         std::vector<int> own(125, 0);
+         own[0] = 2;
+         distribute_on(2, 0, own);
+       }},
+      {"distribute with a rank that owns no node", "distribute ranks", "rank 1 owns no node",
+       [] { distribute_on(2, 0, std::vector<int>(125, 0)); }},
+      {"distribute splitting a lattice row", "distribute owner[1]", "splits a lattice row",
+       [] {
+         std::vector<int> own(125);
+         for (std::size_t i = 0; i < own.size(); ++i) own[i] = int(i % 2);
+         distribute_on(2, 0, own);
+       }},
+      {"distribute with ranks of another build", "distribute build", "built differently",
+       [] { distribute_on(2, 1, {}); }},
+      {"distribute with ranks of another scene", "distribute scene", "another scene",
+       [] { distribute_on(2, 2, {}); }},
+      {"distribute with the energy account", "SolverConfig::energy_account", "not distributed yet (distribute)",
+       [] { distribute_on(2, 0, {}, true); }},
   };
   for (const Refusal& r : cases) {
     CAPTURE(r.what);

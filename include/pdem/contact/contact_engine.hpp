@@ -13,6 +13,8 @@
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/rotation.hpp>
+#include <pdem/parallel/communicator.hpp>
+#include <pdem/parallel/exact_sum.hpp>
 #include <pdem/scene/scene.hpp>
 #include <pdem/search/cell_grid.hpp>
 #include <pdem/search/families.hpp>
@@ -27,6 +29,7 @@
 #include <cstdlib>
 #include <iterator>
 #include <limits>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -202,111 +205,62 @@ public:
   /// forces to `s.f`. `bond_intact(k)` says whether directed bond k is intact.
   template <class BondIntact>
   void compute(NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact, BondIntact&& bond_intact) {
-    switch (needs_rebuild(s, fam, intact)) {
+    const Rebuild rb = m_dist.comm ? sync_ranks(s, fam, intact, bond_intact) : needs_rebuild(s, fam, intact);
+    switch (rb) {
       case Rebuild::none: break;
       case Rebuild::rows: update_rows(s, fam); break;
       case Rebuild::full: rebuild(s, fam, intact); break;
     }
-    const std::size_t np = m_pi.size();
-    const T R = T(m_R), dt = m_hist_dt;
-    const Law& law = m_law;
-    const std::size_t U = m_mats.size();
-    const offset_t* off = fam.offsets.data();
-    const index_t* ni = intact.data();
-    // A pair with an intact bond (either direction) never gets a contact
-    // force. The per-node intact counts of the last bond loop settle the two
-    // common cases without touching the bond histories (a cache miss each):
-    // a node with every bond intact, and a node with none.
-    auto bonded = [&](offset_t k, std::size_t a) {
-      if (k < 0 || ni[a] == 0) return false;
-      return offset_t(ni[a]) == off[a + 1] - off[a] || bond_intact(k);
-    };
-    std::size_t active = 0;
-    const std::size_t nc = m_cand.size();
-    // Row by row: the pairs (i, j) of candidate i are contiguous, so i's
-    // state is read once per row. Touching pairs are queued in lanes and
-    // evaluated kLanes at a time (eval_lanes).
-    // Raw pointers: the lane stores could alias the vectors' own pointers,
-    // which the compiler would then reload for every pair.
-    const T *Xx = s.X.x.data(), *Xy = s.X.y.data(), *Xz = s.X.z.data();
-    const T *ux = s.u.x.data(), *uy = s.u.y.data(), *uz = s.u.z.data();
-    const LaneSource src{s.v.x.data(), s.v.y.data(), s.v.z.data(), m_omega.x.data(), m_omega.y.data(),
-                         m_omega.z.data(), s.mass.data(), m_pft.x.data(), m_pft.y.data(), m_pft.z.data(),
-                         m_rad.data()};
-    const bool uniform = m_uniform;
-    const T* rad = m_rad.data();
-    const index_t* pj = m_pj.data();
-    const int* cls = m_class.data();
-    const std::uint8_t* pbond = m_pbond.data();
-    std::uint8_t* ptouch = m_ptouch.data();
-    // Until the lane loads are chosen (choose_loads), batches alternate
-    // between the two variants and each is timed.
-    const bool trial = m_loads == Loads::unset;
-    const bool use_gather = m_loads == Loads::gather;
-    double t_gather = 0.0, t_scalar = 0.0;
-    long long trials = 0;
-#pragma omp parallel if (np > detail::omp_min_items) reduction(+ : active, t_gather, t_scalar, trials)
-    {
-      Lanes L;
-      int n = 0;  // queued lanes (a local: no store-load chain through L)
-      // Equal spheres (every lattice scene) or spheres of their own radii.
-      auto lanes = [&](bool g) {
-        if (uniform) eval_lanes<false>(L, n, src, law, R, dt, g);
-        else eval_lanes<true>(L, n, src, law, R, dt, g);
-      };
-      auto eval = [&] {
-        if (!trial) return lanes(use_gather);
-        const bool g = (trials++ & 1) == 0;
-        // A batch takes 0.1-1 us; a longer one was preempted: not counted.
-        const double t = std::min(1e-5, detail::seconds([&] { lanes(g); }));
-        (g ? t_gather : t_scalar) += t;
-      };
-#pragma omp for schedule(static) nowait
-      for (std::size_t a = 0; a < nc; ++a) {
-        const std::size_t i = std::size_t(m_cand[a]);
-        const T xi = Xx[i], yi = Xy[i], zi = Xz[i], uxi = ux[i], uyi = uy[i], uzi = uz[i], ri = rad[i];
-        const pair_type* pt = m_pairs.data() + std::size_t(cls[i]) * U;
-        const std::size_t p1 = std::size_t(m_poff[a + 1]);
-        for (std::size_t p = std::size_t(m_poff[a]); p < p1; ++p) {
-          const std::size_t j = std::size_t(pj[p]);
-          const T dx = (xi - Xx[j]) + (uxi - ux[j]), dy = (yi - Xy[j]) + (uyi - uy[j]),
-                  dz = (zi - Xz[j]) + (uzi - uz[j]);
-          const T r2 = dx * dx + dy * dy + dz * dz;
-          // Spheres of their own radii touch within r_i + r_j.
-          // (Equal spheres: (R + R)^2 = 4 R R exactly, the same bits as d2max.)
-          const T D = ri + rad[j], d2 = D * D;
-          const bool touch =
-              r2 < d2 && r2 > T(0) && !(pbond[p] && (bonded(m_kij[p], i) || bonded(m_kji[p], j)));
-          if (!touch) {
-            if (ptouch[p]) {
-              ptouch[p] = 0;
-              set3(m_pft, p, vec::Zero());  // an open contact forgets its history
-            }
-            continue;
-          }
-          ptouch[p] = 1;
-          const int l = n;
-          L.p[l] = p;
-          L.i[l] = index_t(i);
-          L.j[l] = index_t(j);
-          L.pc[l] = pt + cls[j];
-          L.dx[l] = dx;
-          L.dy[l] = dy;
-          L.dz[l] = dz;
-          L.r2[l] = r2;
-          if (++n == kLanes) {
-            eval();
-            n = 0;
-          }
-          ++active;
-        }
-      }
-      if (n > 0) lanes(trial || use_gather);
+    // Distributed: the other ranks' nodes of this rank's pairs, current.
+    if (m_dist.comm) {
+      if (rb != Rebuild::none || m_dist.halo_stale) contact_halo();
+      exchange_ghosts(s);
     }
-    if (trial) choose_loads(t_gather, t_scalar, trials);
-    for (WallData& w : m_walls) active += eval_wall(s, w, law, dt);
+    const T dt = m_hist_dt;
+    std::size_t active = m_dist.comm ? pair_loop<true>(s, fam, intact, bond_intact)
+                                        : pair_loop<false>(s, fam, intact, bond_intact);
+    for (WallData& w : m_walls) active += eval_wall(s, w, m_law, dt);
     m_active = active;
     gather(s);
+    if (m_dist.comm) reduce_globals();
+  }
+
+  /// Distributed runs (Solver::distribute, docs/scaling.md): from now on
+  /// this rank evaluates the pairs with a node it owns (`owner[i] ==
+  /// comm.rank()`), with those nodes as first or second node, and the wall
+  /// entries of its nodes, and gathers the forces of its nodes only. Every
+  /// rank keeps the same lists as the serial run: each evaluation the ranks
+  /// gather, from each other, the bonds their rows have just broken, their
+  /// new candidates and their nodes that moved off their listing position
+  /// (with those nodes' displacements), and so take the serial run's
+  /// rebuild decisions; the pairs' other nodes (u, v, omega) are sent by
+  /// their owners. The wall reactions and the contact count are exact sums
+  /// over the ranks. `bond_intact(k)` must be right for every bond here:
+  /// call this where every rank holds the same state (before the first
+  /// step). Every later compute() is collective.
+  template <class BondIntact>
+  void distribute(std::span<const int> owner, parallel::Communicator& comm, const Families& fam,
+                  const std::vector<index_t>& intact, BondIntact&& bond_intact) {
+    const int me = comm.rank(), P = comm.size();
+    m_dist.comm = &comm;
+    m_dist.owner.assign(owner.begin(), owner.end());
+    m_dist.owned.resize(owner.size());
+    for (std::size_t i = 0; i < owner.size(); ++i) m_dist.owned[i] = owner[i] == me ? 1 : 0;
+    m_dist.broken.resize(fam.num_bonds());
+    for (std::size_t k = 0; k < m_dist.broken.size(); ++k) m_dist.broken[k] = bond_intact(offset_t(k)) ? 0 : 1;
+    m_dist.seen_intact = intact;
+    for (auto* l : {&m_dist.send, &m_dist.recv}) l->assign(std::size_t(P), {});
+    for (auto* b : {&m_dist.sbuf, &m_dist.rbuf}) b->assign(std::size_t(P), {});
+    m_dist.halo_stale = true;
+    m_built = false;  // the next evaluation lists afresh (the same touching pairs)
+  }
+  /// Whether distribute() was called.
+  bool distributed() const noexcept { return m_dist.comm != nullptr; }
+  /// Nodes whose state this rank received for its pairs at the last exchange.
+  std::size_t contact_ghosts() const noexcept {
+    std::size_t g = 0;
+    for (const auto& r : m_dist.recv) g += r.size();
+    return g;
   }
 
   /// The free nodes' rotations for the integrator's rotation hooks
@@ -327,9 +281,19 @@ public:
     ++m_rebuilds;
     const std::size_t n = s.size();
     m_cand.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      m_is_cand[i] = candidate(fam, intact, i) ? 1 : 0;
-      if (m_is_cand[i]) m_cand.push_back(index_t(i));
+    if (m_dist.comm) {
+      // Distributed: another rank's intact counts are stale here; the
+      // candidates are those known so far and the ones every rank has just
+      // reported (sync_ranks), which is the set the serial test finds
+      // (a candidate stays one: bonds do not heal).
+      for (index_t i : m_added) m_is_cand[std::size_t(i)] = 1;
+      for (std::size_t i = 0; i < n; ++i)
+        if (m_is_cand[i]) m_cand.push_back(index_t(i));
+    } else {
+      for (std::size_t i = 0; i < n; ++i) {
+        m_is_cand[i] = candidate(fam, intact, i) ? 1 : 0;
+        if (m_is_cand[i]) m_cand.push_back(index_t(i));
+      }
     }
     const std::size_t nc = m_cand.size();
     std::fill(m_slot.begin(), m_slot.end(), -1);
@@ -675,6 +639,7 @@ private:
     std::vector<pair_type> pairs;    // per material class
     std::vector<index_t> nodes;      // listed nodes, ascending
     Field3<T> ft, F, tq;             // per listed node
+    parallel::ExactSum sum[3];       // of force's components (this rank's nodes)
   };
 
   template <class O>
@@ -789,6 +754,334 @@ private:
     const std::size_t limit = std::max<std::size_t>(256, (nc + m_added.size()) / 32);
     if (!m_cfg.row_updates) return Rebuild::full;
     return m_fast.size() + m_added.size() + m_moved.size() > limit ? Rebuild::full : Rebuild::rows;
+  }
+
+  // Every listed pair (Dist: those with a node of this rank) evaluated,
+  // the touching ones in lanes; returns the touching pairs counted.
+  template <bool Dist, class BondIntact>
+  std::size_t pair_loop(NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact,
+                        BondIntact& bond_intact) {
+    // Distributed: only the pairs with a node of this rank (own), and the
+    // bonds' state from every rank's breaks (the other rows' histories
+    // here are stale).
+    const std::uint8_t* own = m_dist.owned.data();
+    const std::uint8_t* dbroken = m_dist.broken.data();
+    const std::size_t np = m_pi.size();
+    const T R = T(m_R), dt = m_hist_dt;
+    const Law& law = m_law;
+    const std::size_t U = m_mats.size();
+    const offset_t* off = fam.offsets.data();
+    const index_t* ni = intact.data();
+    // A pair with an intact bond (either direction) never gets a contact
+    // force. The per-node intact counts of the last bond loop settle the two
+    // common cases without touching the bond histories (a cache miss each):
+    // a node with every bond intact, and a node with none.
+    auto bonded = [&](offset_t k, std::size_t a) {
+      if constexpr (Dist) {
+        return k >= 0 && dbroken[std::size_t(k)] == 0;
+      } else {
+        if (k < 0 || ni[a] == 0) return false;
+        return offset_t(ni[a]) == off[a + 1] - off[a] || bond_intact(k);
+      }
+    };
+    std::size_t active = 0;
+    const std::size_t nc = m_cand.size();
+    // Row by row: the pairs (i, j) of candidate i are contiguous, so i's
+    // state is read once per row. Touching pairs are queued in lanes and
+    // evaluated kLanes at a time (eval_lanes).
+    // Raw pointers: the lane stores could alias the vectors' own pointers,
+    // which the compiler would then reload for every pair.
+    const T *Xx = s.X.x.data(), *Xy = s.X.y.data(), *Xz = s.X.z.data();
+    const T *ux = s.u.x.data(), *uy = s.u.y.data(), *uz = s.u.z.data();
+    const LaneSource src{s.v.x.data(), s.v.y.data(), s.v.z.data(), m_omega.x.data(), m_omega.y.data(),
+                         m_omega.z.data(), s.mass.data(), m_pft.x.data(), m_pft.y.data(), m_pft.z.data(),
+                         m_rad.data()};
+    const bool uniform = m_uniform;
+    const T* rad = m_rad.data();
+    const index_t* pj = m_pj.data();
+    const int* cls = m_class.data();
+    const std::uint8_t* pbond = m_pbond.data();
+    std::uint8_t* ptouch = m_ptouch.data();
+    // Until the lane loads are chosen (choose_loads), batches alternate
+    // between the two variants and each is timed.
+    const bool trial = m_loads == Loads::unset;
+    const bool use_gather = m_loads == Loads::gather;
+    double t_gather = 0.0, t_scalar = 0.0;
+    long long trials = 0;
+#pragma omp parallel if (np > detail::omp_min_items) reduction(+ : active, t_gather, t_scalar, trials)
+    {
+      Lanes L;
+      int n = 0;  // queued lanes (a local: no store-load chain through L)
+      // Equal spheres (every lattice scene) or spheres of their own radii.
+      auto lanes = [&](bool g) {
+        if (uniform) eval_lanes<false>(L, n, src, law, R, dt, g);
+        else eval_lanes<true>(L, n, src, law, R, dt, g);
+      };
+      auto eval = [&] {
+        if (!trial) return lanes(use_gather);
+        const bool g = (trials++ & 1) == 0;
+        // A batch takes 0.1-1 us; a longer one was preempted: not counted.
+        const double t = std::min(1e-5, detail::seconds([&] { lanes(g); }));
+        (g ? t_gather : t_scalar) += t;
+      };
+      // Distributed: the rows with a pair of this rank's (contact_halo).
+      const std::size_t nrow = Dist ? m_dist.rows.size() : nc;
+      const index_t* rows = m_dist.rows.data();
+#pragma omp for schedule(static) nowait
+      for (std::size_t q = 0; q < nrow; ++q) {
+        const std::size_t a = Dist ? std::size_t(rows[q]) : q;
+        const std::size_t i = std::size_t(m_cand[a]);
+        const T xi = Xx[i], yi = Xy[i], zi = Xz[i], uxi = ux[i], uyi = uy[i], uzi = uz[i], ri = rad[i];
+        const pair_type* pt = m_pairs.data() + std::size_t(cls[i]) * U;
+        const std::size_t p1 = std::size_t(m_poff[a + 1]);
+        const bool own_i = !Dist || own[i];
+        for (std::size_t p = std::size_t(m_poff[a]); p < p1; ++p) {
+          const std::size_t j = std::size_t(pj[p]);
+          if constexpr (Dist)
+            if (!own_i && !own[j]) continue;  // another rank's pair
+          const T dx = (xi - Xx[j]) + (uxi - ux[j]), dy = (yi - Xy[j]) + (uyi - uy[j]),
+                  dz = (zi - Xz[j]) + (uzi - uz[j]);
+          const T r2 = dx * dx + dy * dy + dz * dz;
+          // Spheres of their own radii touch within r_i + r_j.
+          // (Equal spheres: (R + R)^2 = 4 R R exactly, the same bits as d2max.)
+          const T D = ri + rad[j], d2 = D * D;
+          const bool touch =
+              r2 < d2 && r2 > T(0) && !(pbond[p] && (bonded(m_kij[p], i) || bonded(m_kji[p], j)));
+          if (!touch) {
+            if (ptouch[p]) {
+              ptouch[p] = 0;
+              set3(m_pft, p, vec::Zero());  // an open contact forgets its history
+            }
+            continue;
+          }
+          ptouch[p] = 1;
+          const int l = n;
+          L.p[l] = p;
+          L.i[l] = index_t(i);
+          L.j[l] = index_t(j);
+          L.pc[l] = pt + cls[j];
+          L.dx[l] = dx;
+          L.dy[l] = dy;
+          L.dz[l] = dz;
+          L.r2[l] = r2;
+          if (++n == kLanes) {
+            eval();
+            n = 0;
+          }
+          if (own_i) ++active;  // each pair counted by its first node's rank
+        }
+      }
+      if (n > 0) lanes(trial || use_gather);
+    }
+    if (trial) choose_loads(t_gather, t_scalar, trials);
+    return active;
+  }
+  // needs_rebuild() of a distributed run: each rank finds what the serial
+  // test finds among its own nodes (new candidates, nodes moved off their
+  // x0, and, for the pairs' bond test, the bonds its rows have just
+  // broken), every rank gathers all of it with the displacements of the
+  // nodes concerned, and all take the serial decision on the union. One
+  // allgather per evaluation; a full rebuild that the re-listing count
+  // alone calls for takes a second one for every candidate's displacement.
+  template <class BondIntact>
+  Rebuild sync_ranks(NodeState<T>& s, const Families& fam, const std::vector<index_t>& intact,
+                     BondIntact&& bond_intact) {
+    Dist& d = m_dist;
+    const std::size_t n = s.size();
+    const std::uint8_t* own = d.owned.data();
+    const double half = 0.5 * m_cfg.skin * m_h;
+    const bool first = !m_built;
+    bool wall = false;
+    for (const WallData& w : m_walls) wall = wall || (w.disp - w.disp_build).squaredNorm() > half * half;
+    const bool full = first || wall;
+    std::vector<double>& mine = d.mine;
+    mine.clear();
+    // The bonds this rank's rows broke since the last evaluation.
+    const std::size_t e0 = mine.size();
+    mine.push_back(0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!own[i] || intact[i] == d.seen_intact[i]) continue;
+      d.seen_intact[i] = intact[i];
+      for (offset_t k = fam.offsets[i]; k < fam.offsets[i + 1]; ++k)
+        if (!d.broken[std::size_t(k)] && !bond_intact(k)) mine.push_back(double(k));
+    }
+    mine[e0] = double(mine.size() - e0 - 1);
+    // New candidates, then (unless everything is re-listed anyway) moved
+    // nodes with a flag: past skin h / 2 (1) or past half of it (0).
+    const std::size_t a0 = mine.size();
+    mine.push_back(0.0);
+    if (m_cfg.filter_candidates || first)
+      for (std::size_t i = 0; i < n; ++i)
+        if (own[i] && !m_is_cand[i] && candidate(fam, intact, i)) mine.push_back(double(i));
+    mine[a0] = double(mine.size() - a0 - 1);
+    const std::size_t m0 = mine.size();
+    mine.push_back(0.0);
+    const T h2 = T(half * half);
+    if (!full)
+      for (index_t c : m_cand) {
+        const std::size_t i = std::size_t(c);
+        if (own[i] && moved_off(s, i, T(0.25) * h2)) {
+          mine.push_back(double(i));
+          mine.push_back(moved_off(s, i, h2) ? 1.0 : 0.0);
+        }
+      }
+    mine[m0] = double((mine.size() - m0 - 1) / 2);
+    // Displacements: of every candidate of this rank for a full rebuild,
+    // else of the new and the moved ones.
+    auto add_u = [&](std::size_t i) {
+      mine.push_back(double(i));
+      mine.push_back(double(s.u.x[i]));
+      mine.push_back(double(s.u.y[i]));
+      mine.push_back(double(s.u.z[i]));
+    };
+    const std::size_t u0 = mine.size();
+    mine.push_back(0.0);
+    if (full) {
+      for (index_t c : m_cand)
+        if (own[std::size_t(c)]) add_u(std::size_t(c));
+    } else {
+      for (std::size_t q = m0 + 1; q < u0; q += 2) add_u(std::size_t(mine[q]));
+    }
+    for (std::size_t q = a0 + 1; q < m0; ++q) add_u(std::size_t(mine[q]));
+    mine[u0] = double((mine.size() - u0 - 1) / 4);
+
+    d.comm->allgather(mine, d.all, d.counts);
+    m_added.clear();
+    m_moved.clear();
+    bool moved = false;
+    for (std::size_t q = 0, b = 0; q < d.counts.size(); b += std::size_t(d.counts[q]), ++q) {
+      const double* r = d.all.data() + b;
+      std::size_t c = 0;
+      for (std::size_t m = std::size_t(r[c++]); m > 0; --m) d.broken[std::size_t(r[c++])] = 1;
+      for (std::size_t m = std::size_t(r[c++]); m > 0; --m) m_added.push_back(index_t(r[c++]));
+      for (std::size_t m = std::size_t(r[c++]); m > 0; --m, c += 2) {
+        m_moved.push_back(index_t(r[c]));
+        moved = moved || r[c + 1] != 0.0;
+      }
+      for (std::size_t m = std::size_t(r[c++]); m > 0; --m, c += 4) {
+        const std::size_t i = std::size_t(r[c]);
+        s.u.x[i] = T(r[c + 1]);
+        s.u.y[i] = T(r[c + 2]);
+        s.u.z[i] = T(r[c + 3]);
+      }
+    }
+    std::sort(m_added.begin(), m_added.end());
+    std::sort(m_moved.begin(), m_moved.end());
+    // The serial decision (needs_rebuild) on the union.
+    if (first) return ++m_causes.requested, Rebuild::full;
+    if (wall) return ++m_causes.wall, Rebuild::full;
+    const bool grow = !m_added.empty();
+    if (!grow && !moved) return m_moved.clear(), Rebuild::none;
+    grow ? ++m_causes.new_candidate : ++m_causes.moved;
+    if (!moved) m_moved.clear();
+    const std::size_t limit = std::max<std::size_t>(256, (m_cand.size() + m_added.size()) / 32);
+    if (m_cfg.row_updates && m_fast.size() + m_added.size() + m_moved.size() <= limit) return Rebuild::rows;
+    // A full rebuild lists every candidate at its current position.
+    mine.clear();
+    for (index_t c : m_cand)
+      if (own[std::size_t(c)]) add_u(std::size_t(c));
+    d.comm->allgather(mine, d.all, d.counts);
+    for (std::size_t c = 0; c < d.all.size(); c += 4) {
+      const std::size_t i = std::size_t(d.all[c]);
+      s.u.x[i] = T(d.all[c + 1]);
+      s.u.y[i] = T(d.all[c + 2]);
+      s.u.z[i] = T(d.all[c + 3]);
+    }
+    return Rebuild::full;
+  }
+
+  // Who sends whom which nodes for the pairs: the lists are every rank's,
+  // so each rank finds its sends and receives alone: for a pair of nodes of
+  // two ranks, each rank needs the other's node.
+  void contact_halo() {
+    Dist& d = m_dist;
+    const int me = d.comm->rank();
+    for (auto* l : {&d.send, &d.recv})
+      for (auto& v : *l) v.clear();
+    for (std::size_t p = 0; p < m_pi.size(); ++p) {
+      const std::size_t i = std::size_t(m_pi[p]), j = std::size_t(m_pj[p]);
+      const int oi = d.owner[i], oj = d.owner[j];
+      if (oi == oj || (oi != me && oj != me)) continue;
+      const std::size_t q = std::size_t(oi == me ? oj : oi);
+      d.send[q].push_back(index_t(oi == me ? i : j));
+      d.recv[q].push_back(index_t(oi == me ? j : i));
+    }
+    for (auto* l : {&d.send, &d.recv})
+      for (auto& v : *l) {
+        std::sort(v.begin(), v.end());
+        v.erase(std::unique(v.begin(), v.end()), v.end());
+      }
+    // The candidate rows holding a pair of this rank's: its nodes' rows,
+    // and the rows of other nodes with a pair to one of its nodes.
+    d.rows.clear();
+    for (std::size_t a = 0; a < m_cand.size(); ++a) {
+      bool mine = d.owned[std::size_t(m_cand[a])] != 0;
+      for (offset_t p = m_poff[a]; !mine && p < m_poff[a + 1]; ++p) mine = d.owned[std::size_t(m_pj[std::size_t(p)])] != 0;
+      if (mine) d.rows.push_back(index_t(a));
+    }
+    d.halo_stale = false;
+  }
+
+  // The pairs' other-rank nodes: u, v and omega from their owners.
+  void exchange_ghosts(NodeState<T>& s) {
+    Dist& d = m_dist;
+    constexpr std::size_t W = 9;
+    const std::size_t P = d.send.size();
+    for (std::size_t q = 0; q < P; ++q) {
+      std::vector<double>& b = d.sbuf[q];
+      b.resize(d.send[q].size() * W);
+      std::size_t c = 0;
+      for (index_t g : d.send[q]) {
+        const std::size_t i = std::size_t(g);
+        for (const Field3<T>* f : {&s.u, &s.v, &m_omega}) {
+          b[c++] = double(f->x[i]);
+          b[c++] = double(f->y[i]);
+          b[c++] = double(f->z[i]);
+        }
+      }
+      d.rbuf[q].resize(d.recv[q].size() * W);
+    }
+    d.comm->exchange(d.sbuf, d.rbuf);
+    for (std::size_t q = 0; q < P; ++q) {
+      const std::vector<double>& b = d.rbuf[q];
+      std::size_t c = 0;
+      for (index_t g : d.recv[q]) {
+        const std::size_t i = std::size_t(g);
+        for (Field3<T>* f : {&s.u, &s.v, &m_omega}) {
+          f->x[i] = T(b[c++]);
+          f->y[i] = T(b[c++]);
+          f->z[i] = T(b[c++]);
+        }
+      }
+    }
+  }
+
+  // The global sums of an evaluation: the contact count and the walls'
+  // reactions, in one integer reduction (exact: any order).
+  void reduce_globals() {
+    constexpr std::size_t S = parallel::ExactSum::state_size;
+    std::vector<std::int64_t>& v = m_dist.sums;
+    v.assign(1 + m_walls.size() * 3 * S, 0);
+    v[0] = std::int64_t(m_active);
+    std::size_t c = 1;
+    for (const WallData& w : m_walls)
+      for (const parallel::ExactSum& e : w.sum) {
+        const auto st = e.state();
+        std::copy(st.begin(), st.end(), v.begin() + std::ptrdiff_t(c));
+        c += S;
+      }
+    m_dist.comm->allreduce_sum(v);
+    m_active = std::size_t(v[0]);
+    c = 1;
+    for (WallData& w : m_walls) {
+      for (parallel::ExactSum& e : w.sum) {
+        std::array<std::int64_t, S> st{};
+        std::copy(v.begin() + std::ptrdiff_t(c), v.begin() + std::ptrdiff_t(c + S), st.begin());
+        e = parallel::ExactSum::from_state(st);
+        c += S;
+      }
+      w.force = Vec3d(w.sum[0].value(), w.sum[1].value(), w.sum[2].value());
+    }
   }
 
   bool moved_off(const NodeState<T>& s, std::size_t i, T h2) const {
@@ -1075,10 +1368,12 @@ private:
     const Vec3d p = w.wall.point + w.disp;
     const vec nrm = w.wall.normal.template cast<T>(), vw = w.wall.velocity.template cast<T>();
     const std::size_t m = w.nodes.size();
+    const std::uint8_t* own = m_dist.comm ? m_dist.owned.data() : nullptr;
     std::size_t active = 0;
 #pragma omp parallel for if (m > detail::omp_min_items) schedule(static) reduction(+ : active)
     for (std::size_t a = 0; a < m; ++a) {
       const std::size_t i = std::size_t(w.nodes[a]);
+      if (own && !own[i]) continue;  // another rank's node
       // Distance in double: the wall point is absolute, far from the node's
       // reference position in float.
       const double gap = (Vec3d(double(s.X.x[i]) + double(s.u.x[i]), double(s.X.y[i]) + double(s.u.y[i]),
@@ -1108,9 +1403,11 @@ private:
   // then the contact forces are added to the node forces.
   void gather(NodeState<T>& s) {
     const std::size_t nc = m_cand.size();
+    const std::uint8_t* own = m_dist.comm ? m_dist.owned.data() : nullptr;
 #pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
     for (std::size_t a = 0; a < nc; ++a) {
       const std::size_t i = std::size_t(m_cand[a]);
+      if (own && !own[i]) continue;  // another rank's node
       // The touch flags (a byte per pair) spare the records of open pairs:
       // most listed pairs of an intact PD body are open.
       vec F = vec::Zero(), t = vec::Zero();
@@ -1133,16 +1430,26 @@ private:
 #pragma omp parallel for if (m > detail::omp_min_items) schedule(static)
       for (std::size_t a = 0; a < m; ++a) {
         const std::size_t i = std::size_t(w.nodes[a]);
+        if (own && !own[i]) continue;
         set3(m_fc, i, vec(get3(m_fc, i) + get3(w.F, a)));
         set3(m_tq, i, vec(get3(m_tq, i) + m_rad[i] * get3(w.tq, a)));
       }
-      Vec3d f = Vec3d::Zero();
-      for (std::size_t a = 0; a < m; ++a) f -= get3(w.F, a).template cast<double>();
-      w.force = f;
+      // The reaction: an exact sum (parallel::ExactSum), the same bits
+      // whichever ranks hold which nodes (reduce_globals merges them).
+      for (parallel::ExactSum& e : w.sum) e.clear();
+      for (std::size_t a = 0; a < m; ++a) {
+        if (own && !own[std::size_t(w.nodes[a])]) continue;
+        if (w.F.x[a] == T(0) && w.F.y[a] == T(0) && w.F.z[a] == T(0)) continue;  // open: adds nothing
+        w.sum[0].add(-double(w.F.x[a]));
+        w.sum[1].add(-double(w.F.y[a]));
+        w.sum[2].add(-double(w.F.z[a]));
+      }
+      w.force = Vec3d(w.sum[0].value(), w.sum[1].value(), w.sum[2].value());
     }
 #pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
     for (std::size_t a = 0; a < nc; ++a) {
       const std::size_t i = std::size_t(m_cand[a]);
+      if (own && !own[i]) continue;
       s.f.x[i] += m_fc.x[i];
       s.f.y[i] += m_fc.y[i];
       s.f.z[i] += m_fc.z[i];
@@ -1188,6 +1495,22 @@ private:
   std::vector<offset_t> m_poff;        // per candidate slot: its pairs as the first node
   std::vector<offset_t> m_gjoff;       // per candidate slot: rows of m_gj
   std::vector<offset_t> m_gj;          // pairs whose second node is the slot's node
+  // distributed runs (distribute())
+  struct Dist {
+    parallel::Communicator* comm = nullptr;     // null: serial
+    std::vector<int> owner;                     // per node
+    std::vector<std::uint8_t> owned;            // per node: owner == this rank
+    std::vector<std::uint8_t> broken;           // per directed bond, from every rank's reports
+    std::vector<index_t> seen_intact;           // per node: intact count at its last scan for breaks
+    std::vector<std::vector<index_t>> send, recv;  // per rank: the pairs' nodes sent, received
+    std::vector<index_t> rows;                  // candidate slots whose row holds a pair of this rank
+    std::vector<std::vector<double>> sbuf, rbuf;
+    std::vector<double> mine, all;
+    std::vector<int> counts;
+    std::vector<std::int64_t> sums;
+    bool halo_stale = true;
+  };
+  Dist m_dist;
   // per node
   Field3<T> m_fc, m_tq, m_omega;
   std::size_t m_active = 0;

@@ -1,0 +1,67 @@
+#pragma once
+/// What a distributed solver needs from the transport between its ranks
+/// (Solver::distribute, docs/scaling.md): gathers in rank order, exact
+/// integer sums, and messages between pairs of ranks whose sizes both
+/// sides know. pdem::mpi::Communicator implements it over MPI;
+/// SerialCommunicator is the one-rank case and needs no MPI. A handful of
+/// calls per step go through it (virtual calls, outside every node loop).
+///
+/// @code
+/// pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+/// solver.distribute(pdem::parallel::rcb_across_rows(solver, comm.size()).owner, comm);
+/// solver.run(1000);   // every rank steps its own nodes, bitwise the serial run's
+/// @endcode
+
+#include <pdem/errors.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace pdem::parallel {
+
+class Communicator {
+public:
+  virtual ~Communicator() = default;
+  /// This rank, in [0, size()).
+  virtual int rank() const noexcept = 0;
+  /// Number of ranks.
+  virtual int size() const noexcept = 0;
+  /// Every rank's `mine`, concatenated in rank order, into `all` on every
+  /// rank; `counts[q]` is rank q's length. Collective.
+  virtual void allgather(std::span<const double> mine, std::vector<double>& all, std::vector<int>& counts) = 0;
+  /// The element-wise sum over the ranks of `v`, in place, on every rank
+  /// (integers: exact, in any order). Collective.
+  virtual void allreduce_sum(std::span<std::int64_t> v) = 0;
+  /// For every other rank q: sends `send[q]` to q and receives q's message
+  /// into `recv[q]`, which the caller has sized to what q sends (an empty
+  /// buffer: no message). Both sides must agree on the sizes. Collective
+  /// over the ranks that exchange.
+  virtual void exchange(std::span<const std::vector<double>> send, std::span<std::vector<double>> recv) = 0;
+  /// Bytes this rank has sent through exchange() so far.
+  std::size_t bytes_sent() const noexcept { return m_bytes; }
+
+protected:
+  std::size_t m_bytes = 0;
+};
+
+/// One rank: the gathers copy, the sums are the values, nothing is sent.
+class SerialCommunicator final : public Communicator {
+public:
+  int rank() const noexcept override { return 0; }
+  int size() const noexcept override { return 1; }
+  void allgather(std::span<const double> mine, std::vector<double>& all, std::vector<int>& counts) override {
+    all.assign(mine.begin(), mine.end());
+    counts.assign(1, int(mine.size()));
+  }
+  void allreduce_sum(std::span<std::int64_t>) override {}
+  void exchange(std::span<const std::vector<double>> send, std::span<std::vector<double>> recv) override {
+    if (send.size() > 1 || recv.size() > 1)
+      throw InvalidArgument("SerialCommunicator::exchange ranks", std::to_string(send.size()),
+                            "a serial run has one rank and no neighbour");
+  }
+};
+
+}  // namespace pdem::parallel

@@ -1,0 +1,154 @@
+// Distributed PD-DEM on 1-4 ranks (Solver::distribute over
+// mpi::Communicator; docs/scaling.md). Every rank holds the whole scene
+// and owns its part of a bond-weighted bisection across the lattice rows.
+// Oracle: the serial run of the same scene, done on every rank.
+//
+// The scene: a block falls at 0.6 m/s on a second one that rests on a
+// floor; a ceiling comes down at 0.2 m/s on the falling block. The impact
+// breaks bonds (the strain v / c = 0.012 is six times the stretch where
+// softening starts, above the critical one), the damaged nodes become
+// contact candidates, the blocks touch
+// across the 2-rank boundary (the cut lies in the gap between them) and
+// the fragments touch each other inside each block, where the 3- and
+// 4-rank cuts also run. Through all that, every owned node's displacement,
+// velocity, force, angular velocity, bond histories and intact count are
+// bitwise the serial run's, and so are the wall reactions and the contact
+// count on every rank.
+#define DOCTEST_CONFIG_IMPLEMENT
+#include <doctest/doctest.h>
+
+#include <pdem/mpi/communicator.hpp>
+#include <pdem/mpi/exact_sum.hpp>
+#include <pdem/pdem.hpp>
+
+#include <mpi.h>
+
+#include <cstring>
+#include <vector>
+
+namespace {
+
+using pdem::Vec3d;
+using Law = pdem::BilinearSoftening<double>;
+using S = pdem::Solver<Law, pdem::HertzMindlin<double>>;
+constexpr double E = 4.5e6, h = 1e-3, v0 = 0.6, v_ceiling = 0.2;
+
+S falling_blocks() {
+  pdem::Scene scene(h);
+  pdem::Material m;
+  m.E = E;
+  m.restitution = 0.5;
+  m.friction = 0.4;
+  scene.add_body(pdem::Box(Vec3d::Zero(), Vec3d(8 * h, 8 * h, 8 * h)), m, "lower");
+  scene.add_body(pdem::Box(Vec3d(h, 0, 8.6 * h), Vec3d(9 * h, 8 * h, 16.6 * h)), m, "upper");
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  cfg.energy_account = false;  // not distributed yet
+  const pdem::Horizon hz(h, cfg.m_ratio, cfg.partial_volume);
+  const double c = pdem::micromodulus(E, hz, pdem::Calibration::lattice);
+  S s(scene, Law(c, 0.002, 0.01, hz.delta()), pdem::HertzMindlin<double>{}, cfg);
+  pdem::Wall floor;
+  floor.normal = Vec3d(0, 0, 1);
+  floor.point = Vec3d::Zero();
+  floor.friction = 0.3;
+  floor.name = "floor";
+  s.add_wall(floor);
+  pdem::Wall ceiling;
+  ceiling.normal = Vec3d(0, 0, -1);
+  ceiling.point = Vec3d(0, 0, 17.1 * h);
+  ceiling.velocity = Vec3d(0, 0, -v_ceiling);
+  ceiling.name = "ceiling";
+  s.add_wall(ceiling);
+  s.set_velocity([](const Vec3d& X) { return X.z() > 8.3 * h ? Vec3d(0, 0, -v0) : Vec3d::Zero(); });
+  return s;
+}
+
+template <class V>
+bool same(const V& a, const V& b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bitwise the serial run's through "
+          "impact fracture") {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  constexpr int steps = 500;
+
+  S serial = falling_blocks();
+  std::vector<Vec3d> wall_serial;
+  std::vector<std::size_t> contacts_serial;
+  for (int k = 0; k < steps; ++k) {
+    serial.step();
+    wall_serial.push_back(serial.wall_force(0));
+    wall_serial.push_back(serial.wall_force(1));
+    contacts_serial.push_back(serial.num_contacts());
+  }
+
+  S s = falling_blocks();
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  const auto part = pdem::parallel::rcb_across_rows(s, size);
+  s.distribute(part.owner, comm);
+  long wrong_wall = 0, wrong_contacts = 0;
+  for (int k = 0; k < steps; ++k) {
+    s.step();
+    wrong_wall += same(s.wall_force(0), wall_serial[std::size_t(2 * k)]) ? 0 : 1;
+    wrong_wall += same(s.wall_force(1), wall_serial[std::size_t(2 * k + 1)]) ? 0 : 1;
+    wrong_contacts += s.num_contacts() == contacts_serial[std::size_t(k)] ? 0 : 1;
+  }
+  CAPTURE(rank);
+  CAPTURE(size);
+  const auto& fam = s.families();
+  const std::size_t n = s.num_nodes();
+  const auto& a = s.state();
+  const auto& b = serial.state();
+  const auto& wa = s.angular_velocity();
+  const auto& wb = serial.angular_velocity();
+  long wrong = 0, wrong_hist = 0, mine = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (part.owner[i] != rank) continue;
+    ++mine;
+    bool ok = s.intact_bonds()[i] == serial.intact_bonds()[i];
+    for (const auto* f : {&a.u, &a.v, &a.f}) {
+      const auto& g = f == &a.u ? b.u : f == &a.v ? b.v : b.f;
+      ok = ok && same(f->x[i], g.x[i]) && same(f->y[i], g.y[i]) && same(f->z[i], g.z[i]);
+    }
+    ok = ok && same(wa.x[i], wb.x[i]) && same(wa.y[i], wb.y[i]) && same(wa.z[i], wb.z[i]);
+    wrong += ok ? 0 : 1;
+    for (auto k = fam.offsets[i]; k < fam.offsets[i + 1]; ++k)
+      wrong_hist += same(s.bond_history()[std::size_t(k)], serial.bond_history()[std::size_t(k)]) ? 0 : 1;
+  }
+  CHECK(mine > 0);
+  CHECK(wrong == 0);
+  CHECK(wrong_hist == 0);
+  CHECK(wrong_wall == 0);
+  CHECK(wrong_contacts == 0);
+
+  // What the run went through (the serial run's figures, the same on every rank).
+  long broken = 0;
+  for (std::size_t i = 0; i < n; ++i) broken += (fam.offsets[i + 1] - fam.offsets[i]) - serial.intact_bonds()[i];
+  const auto causes = serial.contact_rebuild_causes();
+  MESSAGE(broken << " of " << fam.num_bonds() << " bonds broken; " << serial.num_contact_candidates() << " candidates; "
+                 << contacts_serial.back() << " contacts at the end; floor " << wall_serial[2 * steps - 2].z()
+                 << " N, ceiling " << wall_serial[2 * steps - 1].z() << " N; list updates " << causes.row_updates
+                 << ", rebuilds for moved nodes " << causes.moved << ", walls " << causes.wall);
+  CHECK(broken > 1000);             // the impact fractured both faces
+  CHECK(wall_serial[2 * steps - 2].z() < 0.0);  // the floor carries the blocks
+  CHECK(wall_serial[2 * steps - 1].z() > 0.0);  // the ceiling pushes on the upper block
+  CHECK(causes.row_updates > 0);  // the lists were updated row by row,
+  CHECK(causes.moved > 0);        // and rebuilt in full: both kept the serial lists
+  if (size > 1) {
+    CHECK(s.contact_ghosts() > 0);  // pairs across ranks (on 2 ranks: between the blocks)
+    CHECK(comm.bytes_sent() > 0);
+  }
+  if (size > 2) CHECK(s.bond_ghosts() > 0);  // the cuts run through the blocks
+  // The intact bonds summed exactly over the ranks are the serial count.
+  pdem::parallel::ExactSum intact;
+  for (std::size_t i = 0; i < n; ++i)
+    if (part.owner[i] == rank) intact.add(double(s.intact_bonds()[i]));
+  CHECK(pdem::mpi::allreduce(intact, MPI_COMM_WORLD) == double(long(fam.num_bonds()) - broken));
+}
+
+#include "mpi_doctest_main.hpp"
