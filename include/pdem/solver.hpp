@@ -253,6 +253,7 @@ public:
     own_nodes(own);
     const parallel::HaloPlan plan = parallel::bond_halo(m_fam, owner, P);
     m_dist.comm = &comm;
+    m_dist.owner.assign(owner.begin(), owner.end());
     m_dist.send.assign(std::size_t(P), {});
     m_dist.recv.assign(std::size_t(P), {});
     m_dist.sbuf.assign(std::size_t(P), {});
@@ -268,6 +269,54 @@ public:
                            [hist](offset_t k) { return !Law::is_broken(hist[std::size_t(k)]); });
     }
   }
+  /// Makes this rank's whole state the run's (collective; distributed runs
+  /// only, a no-op otherwise): every node's u, v, f, bond histories and
+  /// intact count, and the contact state (angular velocities, contact
+  /// forces and torques, every pair's and wall entry's tangential history),
+  /// each from its owner. Then this rank holds what the serial run holds at
+  /// this step, bit for bit: io::save_checkpoint on any rank writes the
+  /// serial run's checkpoint (global node order), which resumes on any
+  /// number of ranks (load it on every rank, then distribute()) or
+  /// serially, bitwise as the uninterrupted run; and outputs read from the
+  /// whole state are the serial ones. Cost: one allgather of the state,
+  /// about (10 + bonds per node) doubles a node. The run goes on
+  /// distributed afterwards.
+  void gather_state() {
+    if (!m_dist.comm) return;
+    static_assert(std::is_arithmetic_v<history_type> && sizeof(history_type) <= 4,
+                  "pdem::Solver::gather_state: the bond history must be a number that a double holds exactly");
+    const std::size_t n = m_state.size();
+    std::vector<double> mine, all;
+    std::vector<int> counts;
+    const int me = m_dist.comm->rank();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (m_dist.owner[i] != me) continue;
+      for (const auto* f : {&m_state.u, &m_state.v, &m_state.f}) {
+        mine.push_back(double(f->x[i]));
+        mine.push_back(double(f->y[i]));
+        mine.push_back(double(f->z[i]));
+      }
+      mine.push_back(double(m_intact[i]));
+      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) mine.push_back(double(m_hist[std::size_t(k)]));
+    }
+    m_dist.comm->allgather(mine, all, counts);
+    std::vector<std::size_t> at(counts.size(), 0);
+    for (std::size_t q = 1; q < counts.size(); ++q) at[q] = at[q - 1] + std::size_t(counts[q - 1]);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::size_t& c = at[std::size_t(m_dist.owner[i])];
+      for (auto* f : {&m_state.u, &m_state.v, &m_state.f}) {
+        f->x[i] = T(all[c++]);
+        f->y[i] = T(all[c++]);
+        f->z[i] = T(all[c++]);
+      }
+      m_intact[i] = index_t(all[c++]);
+      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) m_hist[std::size_t(k)] = history_type(all[c++]);
+    }
+    m_slots_stale = true;  // the lattice loop's copy of the histories
+    std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));
+    if constexpr (Contact::enabled) m_contact.gather_state();
+  }
+
   /// The communicator of distribute() (null: a serial run).
   parallel::Communicator* communicator() const noexcept { return m_dist.comm; }
   /// Nodes whose displacements this rank receives for its bond rows each evaluation.
@@ -1272,7 +1321,8 @@ private:
         for (index_t i = R.row_begin[r]; i < R.row_begin[r + 1]; ++i)
           if (m_owned[std::size_t(i)]) m_row_active[r] = 1;
     }
-    m_forces_stale = true;
+    // The forces already evaluated stay valid for the owned nodes (a run
+    // resumed from a checkpoint goes on with its saved forces, bitwise).
   }
 
   // A bad launch stops on every rank alike instead of hanging or running
@@ -1389,6 +1439,7 @@ private:
   // distribute(): the transport and the bond ghosts' lists per rank.
   struct DistBonds {
     parallel::Communicator* comm = nullptr;
+    std::vector<int> owner;  // per node
     std::vector<std::vector<index_t>> send, recv;
     std::vector<std::vector<double>> sbuf, rbuf;
   };

@@ -24,7 +24,13 @@
 #include <mpi.h>
 
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
 #include <vector>
+
+#include <unistd.h>
 
 namespace {
 
@@ -66,6 +72,36 @@ S falling_blocks() {
 template <class V>
 bool same(const V& a, const V& b) {
   return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+// Nodes of `rank` (every node for rank -1) whose u, v, f, angular
+// velocity, intact count or bond histories differ in a bit between a and b.
+long mismatches(const S& a, const S& b, const std::vector<int>& owner, int rank) {
+  const auto& fam = a.families();
+  const auto &sa = a.state(), &sb = b.state();
+  const auto &wa = a.angular_velocity(), &wb = b.angular_velocity();
+  long wrong = 0;
+  for (std::size_t i = 0; i < a.num_nodes(); ++i) {
+    if (rank >= 0 && owner[i] != rank) continue;
+    bool ok = a.intact_bonds()[i] == b.intact_bonds()[i];
+    for (int c = 0; c < 3; ++c) {
+      auto cmp = [&](const auto& f, const auto& g) {
+        const auto& x = c == 0 ? f.x : c == 1 ? f.y : f.z;
+        const auto& y = c == 0 ? g.x : c == 1 ? g.y : g.z;
+        return same(x[i], y[i]);
+      };
+      ok = ok && cmp(sa.u, sb.u) && cmp(sa.v, sb.v) && cmp(sa.f, sb.f) && cmp(wa, wb);
+    }
+    for (auto k = fam.offsets[i]; k < fam.offsets[i + 1]; ++k)
+      ok = ok && same(a.bond_history()[std::size_t(k)], b.bond_history()[std::size_t(k)]);
+    wrong += ok ? 0 : 1;
+  }
+  return wrong;
+}
+
+std::vector<char> bytes_of(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 }  // namespace
@@ -149,6 +185,65 @@ TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bit
   for (std::size_t i = 0; i < n; ++i)
     if (part.owner[i] == rank) intact.add(double(s.intact_bonds()[i]));
   CHECK(pdem::mpi::allreduce(intact, MPI_COMM_WORLD) == double(long(fam.num_bonds()) - broken));
+}
+
+TEST_CASE("distributed restart: the checkpoint written on P ranks is the serial run's, and resumes on P - 1 ranks "
+          "and serially bitwise as the uninterrupted run") {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  CAPTURE(rank);
+  CAPTURE(size);
+  constexpr int k1 = 250, k2 = 500;  // the checkpoint at k1: after the impact, while the blocks fracture
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("pdem_distributed_restart_" + std::to_string(getppid()) + "_np" + std::to_string(size));
+  if (rank == 0) std::filesystem::create_directories(dir);
+  MPI_Barrier(MPI_COMM_WORLD);
+
+  S serial = falling_blocks();
+  serial.run(k1);
+  if (rank == 0) pdem::io::save_checkpoint(serial, dir / "serial.ckpt");
+  serial.run(k2 - k1);
+
+  S s = falling_blocks();
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  const auto part = pdem::parallel::rcb_across_rows(s, size);
+  s.distribute(part.owner, comm);
+  s.run(k1);
+  s.gather_state();
+  if (rank == 0) pdem::io::save_checkpoint(s, dir / "distributed.ckpt");
+  MPI_Barrier(MPI_COMM_WORLD);
+  // The file written on P ranks is the serial run's, byte for byte.
+  if (rank == 0) CHECK(bytes_of(dir / "distributed.ckpt") == bytes_of(dir / "serial.ckpt"));
+  // The gather does not disturb the distributed run.
+  s.run(k2 - k1);
+  CHECK(mismatches(s, serial, part.owner, rank) == 0);
+  CHECK(same(s.wall_force(0), serial.wall_force(0)));
+
+  // Resumed from the P-rank file: on ranks 0 .. P-2 as one run of P - 1
+  // ranks (one rank when P = 1), and serially on rank P - 1 (P > 1).
+  const bool serial_resume = size > 1 && rank == size - 1;
+  MPI_Comm sub;
+  MPI_Comm_split(MPI_COMM_WORLD, serial_resume ? 1 : 0, rank, &sub);
+  S r = falling_blocks();
+  pdem::io::load_checkpoint(r, dir / "distributed.ckpt");
+  CHECK(r.step_count() == k1);
+  if (serial_resume) {
+    r.run(k2 - k1);
+    CHECK(mismatches(r, serial, part.owner, -1) == 0);
+  } else {
+    pdem::mpi::Communicator c(sub);
+    const auto p = pdem::parallel::rcb_across_rows(r, c.size());
+    r.distribute(p.owner, c);
+    r.run(k2 - k1);
+    CHECK(mismatches(r, serial, p.owner, c.rank()) == 0);
+  }
+  CHECK(same(r.wall_force(0), serial.wall_force(0)));
+  CHECK(same(r.wall_force(1), serial.wall_force(1)));
+  CHECK(r.num_contacts() == serial.num_contacts());
+  MPI_Comm_free(&sub);
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (rank == 0) std::filesystem::remove_all(dir);
 }
 
 #include "mpi_doctest_main.hpp"

@@ -254,6 +254,58 @@ public:
     m_dist.halo_stale = true;
     m_built = false;  // the next evaluation lists afresh (the same touching pairs)
   }
+  /// Solver::gather_state's contact part (collective): every node's
+  /// angular velocity, contact force and torque from its owner, every
+  /// pair's tangential history and touch flag from its first node's owner,
+  /// every wall entry's history from its node's owner.
+  void gather_state() {
+    Dist& d = m_dist;
+    const int me = d.comm->rank();
+    const std::size_t n = d.owner.size();
+    std::vector<double>& mine = d.mine;
+    mine.clear();
+    auto put = [&](const Field3<T>& f, std::size_t k) {
+      mine.push_back(double(f.x[k]));
+      mine.push_back(double(f.y[k]));
+      mine.push_back(double(f.z[k]));
+    };
+    for (std::size_t i = 0; i < n; ++i)
+      if (d.owner[i] == me) {
+        put(m_omega, i);
+        put(m_tq, i);
+        put(m_fc, i);
+      }
+    for (std::size_t p = 0; p < m_pi.size(); ++p)
+      if (d.owner[std::size_t(m_pi[p])] == me) {
+        put(m_pft, p);
+        mine.push_back(double(m_ptouch[p]));
+      }
+    for (const WallData& w : m_walls)
+      for (std::size_t a = 0; a < w.nodes.size(); ++a)
+        if (d.owner[std::size_t(w.nodes[a])] == me) put(w.ft, a);
+    d.comm->allgather(mine, d.all, d.counts);
+    std::vector<std::size_t> at(d.counts.size(), 0);
+    for (std::size_t q = 1; q < d.counts.size(); ++q) at[q] = at[q - 1] + std::size_t(d.counts[q - 1]);
+    auto get = [&](Field3<T>& f, std::size_t k, std::size_t& c) {
+      f.x[k] = T(d.all[c++]);
+      f.y[k] = T(d.all[c++]);
+      f.z[k] = T(d.all[c++]);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      std::size_t& c = at[std::size_t(d.owner[i])];
+      get(m_omega, i, c);
+      get(m_tq, i, c);
+      get(m_fc, i, c);
+    }
+    for (std::size_t p = 0; p < m_pi.size(); ++p) {
+      std::size_t& c = at[std::size_t(d.owner[std::size_t(m_pi[p])])];
+      get(m_pft, p, c);
+      m_ptouch[p] = std::uint8_t(d.all[c++]);
+    }
+    for (WallData& w : m_walls)
+      for (std::size_t a = 0; a < w.nodes.size(); ++a) get(w.ft, a, at[std::size_t(d.owner[std::size_t(w.nodes[a])])]);
+  }
+
   /// Whether distribute() was called.
   bool distributed() const noexcept { return m_dist.comm != nullptr; }
   /// Nodes whose state this rank received for its pairs at the last exchange.
