@@ -197,7 +197,7 @@ public:
       if constexpr (Contact::enabled)
         throw InvalidArgument("set_owned_nodes contact law", "enabled",
                               "contact across ranks needs Solver::distribute (it sends the pairs' nodes)");
-      refuse_undistributed("set_owned_nodes");
+      refuse_undistributed("set_owned_nodes", true);
     }
     own_nodes(own);
   }
@@ -246,7 +246,7 @@ public:
                                   "splits a lattice row between ranks " + std::to_string(owner[std::size_t(i)]) +
                                       " and " + std::to_string(owner[std::size_t(m_runs.row_begin[r])]) +
                                       ": partition with parallel::rcb_across_rows");
-    refuse_undistributed("distribute");
+    refuse_undistributed("distribute", false);
     check_same_run(owner, comm);
     std::vector<std::uint8_t> own(n);
     for (std::size_t i = 0; i < n; ++i) own[i] = owner[i] == me ? 1 : 0;
@@ -315,6 +315,7 @@ public:
     m_slots_stale = true;  // the lattice loop's copy of the histories
     std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));
     if constexpr (Contact::enabled) m_contact.gather_state();
+    m_energy.gathered(*this);
   }
 
   /// The communicator of distribute() (null: a serial run).
@@ -349,6 +350,9 @@ public:
       const history_type* hist = m_hist.data();
       m_contact.compute(m_state, m_fam, m_intact,
                         [hist](offset_t k) { return !Law::is_broken(hist[std::size_t(k)]); });
+      // The energy account's powers read the pairs' other nodes' forces,
+      // torques and whether they are free.
+      if (m_dist.comm && m_cfg.energy_account) m_contact.exchange_ghost_forces(m_state, m_intact);
     }
   }
 
@@ -559,15 +563,20 @@ public:
   /// K sums 1/2 sum_i V_i sum_j g_c(i, k, s_ij) |xi_ij| w_ij [J] of per-bond
   /// densities [J/m^7] of node i, bond index k and stretch s, which
   /// g(i, k, s, std::array<double, K>& out) writes (w_ij: the bond weight in
-  /// use, V_j with its corrections); summed in a fixed order.
+  /// use, V_j with its corrections); each node's sum in double, then
+  /// exactly over the nodes (parallel::ExactSum): independent of the thread
+  /// count and, in a distributed run, of the ranks (each sums its own
+  /// nodes; collective).
   template <int K, class G>
   std::array<double, K> bond_sums(G&& g) const {
     const std::size_t n = m_state.size();
-    std::vector<std::array<double, K>> wi(n);
+    const std::uint8_t* own = m_owned.empty() ? nullptr : m_owned.data();
+    std::vector<std::array<double, K>> wi(n, std::array<double, K>{});
     auto body = [&](auto pv, auto sc) {
       auto& gi = g;  // (Clang 14 cannot name g itself inside the parallel region of a generic lambda)
 #pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
       for (std::size_t i = 0; i < n; ++i) {
+        if (own && !own[i]) continue;
         std::array<double, K> a{};
         for_each_bond<decltype(pv)::value, decltype(sc)::value>(
             i, [&](std::size_t k, index_t, const T*, const T*, T l0, T, T s, T w) {
@@ -579,10 +588,10 @@ public:
       }
     };
     dispatch(body);
-    std::array<double, K> e{};
-    for (const auto& w : wi)  // serial sum: independent of the thread count
-      for (int c = 0; c < K; ++c) e[std::size_t(c)] += w[std::size_t(c)];
-    return e;
+    auto e = detail::exact_sums<K>(
+        n, [](std::size_t) { return true; },
+        [&](std::size_t i, std::array<double, K>& acc) { acc = wi[i]; });
+    return detail::reduce_exact(e, m_dist.comm);
   }
 
   /// Energy account of the run since its first step (or the last
@@ -1302,13 +1311,14 @@ private:
 
   // ----------------------------------------------------------- watchdog
 
-  void refuse_undistributed(const char* who) const {
+  void refuse_undistributed(const char* who, bool energy) const {
     if constexpr (!std::is_same_v<Integ, VelocityVerlet>)
       throw InvalidArgument(std::string(who) + " integrator", "not VelocityVerlet",
                             "only VelocityVerlet is distributed yet (the others use sums over every node)");
-    if (m_cfg.energy_account)
+    if (energy && m_cfg.energy_account)
       throw InvalidArgument("SolverConfig::energy_account", "true",
-                            std::string("the energy account is not distributed yet (") + who + "): set it to false");
+                            std::string("the energy account needs Solver::distribute, not ") + who +
+                                ": set it to false");
   }
 
   void own_nodes(std::span<const std::uint8_t> own) {
@@ -1363,28 +1373,24 @@ private:
 
   // Before each force evaluation of a distributed run: the displacements
   // that this rank's bond rows read from other ranks' nodes.
+  // (With the energy account, their velocities too: its breakage terms
+  // read both ends' velocities.)
   void exchange_bond_ghosts() {
     DistBonds& d = m_dist;
-    const std::size_t P = d.send.size();
+    const std::size_t P = d.send.size(), W = m_cfg.energy_account ? 6 : 3;
     for (std::size_t q = 0; q < P; ++q) {
       std::vector<double>& b = d.sbuf[q];
-      b.resize(3 * d.send[q].size());
+      b.resize(W * d.send[q].size());
       std::size_t c = 0;
-      for (index_t g : d.send[q]) {
-        b[c++] = double(m_state.u.x[std::size_t(g)]);
-        b[c++] = double(m_state.u.y[std::size_t(g)]);
-        b[c++] = double(m_state.u.z[std::size_t(g)]);
-      }
-      d.rbuf[q].resize(3 * d.recv[q].size());
+      for (index_t g : d.send[q])
+        for (std::size_t f = 0; f < W; ++f) b[c++] = double((f < 3 ? m_state.u : m_state.v)[int(f % 3)][std::size_t(g)]);
+      d.rbuf[q].resize(W * d.recv[q].size());
     }
     d.comm->exchange(d.sbuf, d.rbuf);
     for (std::size_t q = 0; q < P; ++q) {
       std::size_t c = 0;
-      for (index_t g : d.recv[q]) {
-        m_state.u.x[std::size_t(g)] = T(d.rbuf[q][c++]);
-        m_state.u.y[std::size_t(g)] = T(d.rbuf[q][c++]);
-        m_state.u.z[std::size_t(g)] = T(d.rbuf[q][c++]);
-      }
+      for (index_t g : d.recv[q])
+        for (std::size_t f = 0; f < W; ++f) (f < 3 ? m_state.u : m_state.v)[int(f % 3)][std::size_t(g)] = T(d.rbuf[q][c++]);
     }
   }
 

@@ -23,6 +23,7 @@
 
 #include <mpi.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -39,7 +40,7 @@ using Law = pdem::BilinearSoftening<double>;
 using S = pdem::Solver<Law, pdem::HertzMindlin<double>>;
 constexpr double E = 4.5e6, h = 1e-3, v0 = 0.6, v_ceiling = 0.2;
 
-S falling_blocks() {
+S falling_blocks(bool energy = false) {
   pdem::Scene scene(h);
   pdem::Material m;
   m.E = E;
@@ -49,7 +50,7 @@ S falling_blocks() {
   scene.add_body(pdem::Box(Vec3d(h, 0, 8.6 * h), Vec3d(9 * h, 8 * h, 16.6 * h)), m, "upper");
   pdem::SolverConfig cfg;
   cfg.quiet = true;
-  cfg.energy_account = false;  // not distributed yet
+  cfg.energy_account = energy;
   const pdem::Horizon hz(h, cfg.m_ratio, cfg.partial_volume);
   const double c = pdem::micromodulus(E, hz, pdem::Calibration::lattice);
   S s(scene, Law(c, 0.002, 0.01, hz.delta()), pdem::HertzMindlin<double>{}, cfg);
@@ -244,6 +245,46 @@ TEST_CASE("distributed restart: the checkpoint written on P ranks is the serial 
   MPI_Comm_free(&sub);
   MPI_Barrier(MPI_COMM_WORLD);
   if (rank == 0) std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("distributed energy account: every term is bitwise the serial run's through impact fracture") {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  CAPTURE(rank);
+  CAPTURE(size);
+  constexpr int steps = 500, every = 50;
+  S serial = falling_blocks(true);
+  std::vector<std::vector<double>> want;
+  for (int k = 1; k <= steps; ++k) {
+    serial.step();
+    if (k % every == 0) want.push_back(serial.energy_account().values());
+  }
+  S s = falling_blocks(true);
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  const auto part = pdem::parallel::rcb_across_rows(s, size);
+  s.distribute(part.owner, comm);
+  long wrong = 0;
+  for (int k = 1; k <= steps; ++k) {
+    s.step();
+    if (k % every != 0) continue;
+    const std::vector<double> got = s.energy_account().values();  // collective
+    const auto& w = want[std::size_t(k / every - 1)];
+    wrong += got.size() == w.size() && std::memcmp(got.data(), w.data(), w.size() * sizeof(double)) == 0 ? 0 : 1;
+  }
+  CHECK(wrong == 0);
+  CHECK(mismatches(s, serial, part.owner, rank) == 0);
+  // What the account went through: the impact's kinetic energy went into
+  // bonds, damage and contact dissipation, and the balance closes.
+  const pdem::EnergyAccount e = serial.energy_account();
+  MESSAGE("serial account at step " << steps << ": stored " << e.stored() << " J of " << e.stored_initial
+                                    << " J at the start, damage " << e.bond_damage << " J, contact damping "
+                                    << e.contact_normal_damping + e.contact_tangential_damping << " J, friction "
+                                    << e.friction << " J, work in " << e.work_in() << " J, residual " << e.residual()
+                                    << " J");
+  CHECK(e.bond_damage > 0.0);
+  CHECK(e.contact_normal_damping > 0.0);
+  CHECK(std::abs(e.residual()) < 0.05 * (e.stored_initial + std::abs(e.work_in())));
 }
 
 #include "mpi_doctest_main.hpp"

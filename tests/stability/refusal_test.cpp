@@ -56,9 +56,8 @@ private:
 using DemPmb = Solver<Pmb<double>, HertzMindlin<double>>;
 
 // distribute() on FakeRanks(size, tamper) with `owner` (empty: a bisection).
-void distribute_on(int size, int tamper, std::vector<int> owner, bool energy = false) {
+void distribute_on(int size, int tamper, std::vector<int> owner) {
   SolverConfig c = quiet();
-  c.energy_account = energy;
   DemPmb s(block(), pmb(), c);
   if (owner.empty()) owner = parallel::rcb_across_rows(s, size).owner;
   FakeRanks ranks(size, tamper);
@@ -204,7 +203,7 @@ TEST_CASE("refused up front with the reason: horizon below one spacing, dt above
          Solver<Pmb<double>, NoContact, CellListSearch, AdaptiveDynamicRelaxation> s(block(), pmb(), c);
          s.set_owned_nodes(std::vector<std::uint8_t>(s.num_nodes(), 1));
        }},
-      {"set_owned_nodes with the energy account", "SolverConfig::energy_account", "not distributed yet",
+      {"set_owned_nodes with the energy account", "SolverConfig::energy_account", "needs Solver::distribute",
        [] {
          Solver<Pmb<double>> s(block(), pmb(), quiet());
          s.set_owned_nodes(std::vector<std::uint8_t>(s.num_nodes(), 1));
@@ -231,8 +230,6 @@ TEST_CASE("refused up front with the reason: horizon below one spacing, dt above
        [] { distribute_on(2, 1, {}); }},
       {"distribute with ranks of another scene", "distribute scene", "another scene",
        [] { distribute_on(2, 2, {}); }},
-      {"distribute with the energy account", "SolverConfig::energy_account", "not distributed yet (distribute)",
-       [] { distribute_on(2, 0, {}, true); }},
   };
   for (const Refusal& r : cases) {
     CAPTURE(r.what);

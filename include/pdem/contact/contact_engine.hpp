@@ -306,6 +306,44 @@ public:
       for (std::size_t a = 0; a < w.nodes.size(); ++a) get(w.ft, a, at[std::size_t(d.owner[std::size_t(w.nodes[a])])]);
   }
 
+  /// After an evaluation of a distributed run, for the energy account:
+  /// the pairs' other-rank nodes' forces, contact torques and intact
+  /// counts from their owners (collective over the neighbours).
+  void exchange_ghost_forces(NodeState<T>& s, std::vector<index_t>& intact) {
+    Dist& d = m_dist;
+    constexpr std::size_t W = 7;
+    const std::size_t P = d.send.size();
+    for (std::size_t q = 0; q < P; ++q) {
+      std::vector<double>& b = d.sbuf[q];
+      b.resize(d.send[q].size() * W);
+      std::size_t c = 0;
+      for (index_t g : d.send[q]) {
+        const std::size_t i = std::size_t(g);
+        for (const Field3<T>* f : {&s.f, &m_tq}) {
+          b[c++] = double(f->x[i]);
+          b[c++] = double(f->y[i]);
+          b[c++] = double(f->z[i]);
+        }
+        b[c++] = double(intact[i]);
+      }
+      d.rbuf[q].resize(d.recv[q].size() * W);
+    }
+    d.comm->exchange(d.sbuf, d.rbuf);
+    for (std::size_t q = 0; q < P; ++q) {
+      const std::vector<double>& b = d.rbuf[q];
+      std::size_t c = 0;
+      for (index_t g : d.recv[q]) {
+        const std::size_t i = std::size_t(g);
+        for (Field3<T>* f : {&s.f, &m_tq}) {
+          f->x[i] = T(b[c++]);
+          f->y[i] = T(b[c++]);
+          f->z[i] = T(b[c++]);
+        }
+        intact[i] = index_t(b[c++]);
+      }
+    }
+  }
+
   /// Whether distribute() was called.
   bool distributed() const noexcept { return m_dist.comm != nullptr; }
   /// Nodes whose state this rank received for its pairs at the last exchange.

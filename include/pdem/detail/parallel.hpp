@@ -5,9 +5,13 @@
 /// Serial or parallel, every loop writes only its own items, so results do
 /// not depend on the choice.
 
+#include <pdem/parallel/communicator.hpp>
+#include <pdem/parallel/exact_sum.hpp>
+
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace pdem::detail {
@@ -58,6 +62,54 @@ std::array<double, K> fixed_order_sums_keyed(std::size_t n, Key&& key, F&& f) {
   for (const auto& p : part)
     for (int c = 0; c < K; ++c) s[std::size_t(c)] += p[std::size_t(c)];
   return s;
+}
+
+/// K exact sums (parallel::ExactSum) over the items i in [0, n) with
+/// take(i), each item's terms first added in double into a zeroed acc by
+/// f(i, acc): the result does not depend on the thread count, nor on which
+/// ranks hold which items (reduce_exact merges the ranks' sums).
+template <int K, class Take, class F>
+std::array<parallel::ExactSum, K> exact_sums(std::size_t n, Take&& take, F&& f) {
+  constexpr std::size_t B = 2048;
+  const std::size_t nb = (n + B - 1) / B;
+  std::vector<std::array<parallel::ExactSum, K>> part(nb);
+#pragma omp parallel for if (n > omp_min_items) schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    for (std::size_t i = b * B; i < std::min(n, (b + 1) * B); ++i) {
+      if (!take(i)) continue;
+      std::array<double, K> acc{};
+      f(i, acc);
+      for (int c = 0; c < K; ++c)
+        if (acc[std::size_t(c)] != 0.0) part[b][std::size_t(c)].add(acc[std::size_t(c)]);
+    }
+  }
+  std::array<parallel::ExactSum, K> s{};
+  for (const auto& p : part)
+    for (int c = 0; c < K; ++c) s[std::size_t(c)].merge(p[std::size_t(c)]);
+  return s;
+}
+
+/// The values of K exact sums, merged over the ranks of `comm` first (one
+/// integer reduction; collective) unless it is null.
+template <std::size_t K>
+std::array<double, K> reduce_exact(std::array<parallel::ExactSum, K>& s, parallel::Communicator* comm) {
+  if (comm) {
+    constexpr std::size_t S = parallel::ExactSum::state_size;
+    std::vector<std::int64_t> v(K * S);
+    for (std::size_t c = 0; c < K; ++c) {
+      const auto st = s[c].state();
+      std::copy(st.begin(), st.end(), v.begin() + std::ptrdiff_t(c * S));
+    }
+    comm->allreduce_sum(v);
+    for (std::size_t c = 0; c < K; ++c) {
+      std::array<std::int64_t, S> st{};
+      std::copy(v.begin() + std::ptrdiff_t(c * S), v.begin() + std::ptrdiff_t((c + 1) * S), st.begin());
+      s[c] = parallel::ExactSum::from_state(st);
+    }
+  }
+  std::array<double, K> r{};
+  for (std::size_t c = 0; c < K; ++c) r[c] = s[c].value();
+  return r;
 }
 
 /// The i in [0, n) with pred(i), ascending, into `out` (cleared first):

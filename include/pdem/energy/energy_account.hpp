@@ -144,8 +144,11 @@ double break_dissipation(const Law& law, double s0, double s1) {
 /// The running part of the energy account, owned by the solver: what must
 /// be integrated step by step (wall and support work, contact dissipation,
 /// energy of PMB bonds at breakage) and the values at the start. Every sum
-/// runs in fixed blocks (fixed_order_sums), so it does not depend on the
-/// thread count; it only reads the solver, so it never changes the run.
+/// is exact (detail::exact_sums), so it depends neither on the thread
+/// count nor, in a distributed run (Solver::distribute), on the ranks:
+/// each rank sums its own nodes and contact rows, and the sums are merged
+/// over the ranks (collective: every rank steps and reports together). It
+/// only reads the solver, so it never changes the run.
 class EnergyLedger {
 public:
   /// Forgets everything: the next step starts a new account.
@@ -250,6 +253,13 @@ private:
   // What the integrator's next half kick dissipates, when it says
   // (LocalDampingVerlet::kick_dissipation); the state is the one the kick
   // will see (forces current, velocities before the kick).
+  // Whether node i is this rank's (every node in a serial run).
+  template <class S>
+  static auto mine(const S& s) {
+    const std::uint8_t* own = s.owned_nodes().empty() ? nullptr : s.owned_nodes().data();
+    return [own](std::size_t i) { return !own || own[i] != 0; };
+  }
+
   template <class S>
   void kick_losses(const S& s) {
     using T = typename S::scalar_type;
@@ -324,12 +334,13 @@ private:
   template <class S>
   static double support_power(const S& s) {
     const auto& st = s.state();
-    return fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+    auto e = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
       if (!st.fix[i]) return;
       for (int c = 0; c < 3; ++c)
         if (st.fix[i] & (1u << c))
           acc[0] -= (double(st.f[c][i]) + double(st.mass[i]) * double(st.gravity[c])) * double(st.v_fix[c][i]);
-    })[0];
+    });
+    return reduce_exact(e, s.communicator())[0];
   }
 
   template <class S>
@@ -337,9 +348,10 @@ private:
     const auto& st = s.state();
     const double g[3] = {double(st.gravity[0]), double(st.gravity[1]), double(st.gravity[2])};
     if (g[0] == 0.0 && g[1] == 0.0 && g[2] == 0.0) return 0.0;
-    return fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+    auto e = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
       acc[0] += double(st.mass[i]) * (g[0] * double(st.u.x[i]) + g[1] * double(st.u.y[i]) + g[2] * double(st.u.z[i]));
-    })[0];
+    });
+    return reduce_exact(e, s.communicator())[0];
   }
 
   // Contact sums over the rows of the last evaluation: stored normal and
@@ -369,8 +381,11 @@ private:
       const T r = T(rad[i]);
       return (T(2.5) * st.inv_mass[i] / (r * r)) * vec(tq.x[i], tq.y[i], tq.z[i]);
     };
-    auto key = [&](std::size_t r) { return s.contact_row_key(r); };
-    return fixed_order_sums_keyed<6>(s.num_contact_rows(), key, [&](std::size_t r, std::array<double, 6>& acc) {
+    // A row is its node's (the first node of its pairs, or a wall's node).
+    const auto own = mine(s);
+    const std::size_t n = st.size();
+    auto take = [&](std::size_t r) { return own(s.contact_row_key(r) % n); };
+    auto e = exact_sums<6>(s.num_contact_rows(), take, [&](std::size_t r, std::array<double, 6>& acc) {
       s.visit_contact_row(r, [&](const auto& pc, T Rs, T dn, const vec& n, const vec& vrel, const vec& F, const vec& ft,
                                  index_t i, index_t j) {
         vec v = vrel;
@@ -394,6 +409,7 @@ private:
         }
       });
     });
+    return reduce_exact(e, s.communicator());
   }
 
   template <class S>
@@ -401,7 +417,7 @@ private:
     Stored o;
     const auto& st = s.state();
     const double h = 0.5 * s.dt();
-    const auto k = fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+    auto k = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
       const double m = double(st.mass[i]);
       for (int c = 0; c < 3; ++c) {
         const double v = double(st.v[c][i]);
@@ -409,7 +425,7 @@ private:
         acc[0] += 0.5 * m * (v * v - h * h * a * a);
       }
     });
-    o.kin = k[0];
+    o.kin = reduce_exact(k, s.communicator())[0];
     // Bond energy and, for damage laws, the dissipation: one pass over the bonds.
     using Law = typename S::law_type;
     const auto& laws = s.laws();
@@ -426,14 +442,15 @@ private:
       const auto& tq = s.contact_torque();
       const auto& in = s.intact_bonds();
       const std::vector<double>& rad = s.radius();
-      o.rot = fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+      auto r = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
         if (in[i] != 0) return;
         const double I = 0.4 * double(st.mass[i]) * rad[i] * rad[i];
         for (int c = 0; c < 3; ++c) {
           const double om = double(w[c][i]), al = double(tq[c][i]) / I;
           acc[0] += 0.5 * I * (om * om - h * h * al * al);
         }
-      })[0];
+      });
+      o.rot = reduce_exact(r, s.communicator())[0];
       const auto c = contact_sums<false>(s);
       o.cn = c[0];
       o.ct = c[1];
@@ -457,7 +474,7 @@ private:
     const auto& hist = s.bond_history();
     const auto& laws = s.laws();
     const double dt = s.dt();
-    m_breaks += fixed_order_sums<1>(st.size(), [&](std::size_t i, std::array<double, 1>& acc) {
+    auto e = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
       if (in[i] == m_prev_intact[i]) return;
       m_prev_intact[i] = in[i];
       const Law& law = laws[std::size_t(st.body[i])];
@@ -471,9 +488,31 @@ private:
         const double s1 = detail::stretch((xi + du).norm(), l0), s0 = detail::stretch((xi + du - dt * dv).norm(), l0);
         acc[0] += 0.5 * break_dissipation(law, s0, s1) * l0 * s.reference_bond_weight(i, k) * double(st.volume[i]);
       }
-    })[0];
+    });
+    m_breaks += reduce_exact(e, s.communicator())[0];
   }
 
+public:
+  /// After Solver::gather_state: the other ranks' nodes' intact counts and
+  /// broken bonds as their owners accounted them at the end of the step
+  /// (detect_breaks leaves both equal to the state's), so that a
+  /// checkpoint holds the serial run's ledger.
+  template <class S>
+  void gathered(const S& s) {
+    if (!m_started) return;
+    const auto own = mine(s);
+    const auto& in = s.intact_bonds();
+    const auto& fam = s.families();
+    const auto& h = s.bond_history();
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      if (own(i)) continue;
+      m_prev_intact[i] = in[i];
+      for (offset_t k = fam.offsets[i]; k < fam.offsets[i + 1]; ++k)
+        m_broken[std::size_t(k)] = S::law_type::is_broken(h[std::size_t(k)]) ? 1 : 0;
+    }
+  }
+
+private:
   bool m_started = false;
   long long m_steps = 0;
   double m_grav0 = 0.0, m_stored0 = 0.0, m_damage0 = 0.0, m_ct0 = 0.0;
