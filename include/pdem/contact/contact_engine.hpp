@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <initializer_list>
 #include <iterator>
 #include <limits>
 #include <span>
@@ -310,38 +311,7 @@ public:
   /// the pairs' other-rank nodes' forces, contact torques and intact
   /// counts from their owners (collective over the neighbours).
   void exchange_ghost_forces(NodeState<T>& s, std::vector<index_t>& intact) {
-    Dist& d = m_dist;
-    constexpr std::size_t W = 7;
-    const std::size_t P = d.send.size();
-    for (std::size_t q = 0; q < P; ++q) {
-      std::vector<double>& b = d.sbuf[q];
-      b.resize(d.send[q].size() * W);
-      std::size_t c = 0;
-      for (index_t g : d.send[q]) {
-        const std::size_t i = std::size_t(g);
-        for (const Field3<T>* f : {&s.f, &m_tq}) {
-          b[c++] = double(f->x[i]);
-          b[c++] = double(f->y[i]);
-          b[c++] = double(f->z[i]);
-        }
-        b[c++] = double(intact[i]);
-      }
-      d.rbuf[q].resize(d.recv[q].size() * W);
-    }
-    d.comm->exchange(d.sbuf, d.rbuf);
-    for (std::size_t q = 0; q < P; ++q) {
-      const std::vector<double>& b = d.rbuf[q];
-      std::size_t c = 0;
-      for (index_t g : d.recv[q]) {
-        const std::size_t i = std::size_t(g);
-        for (Field3<T>* f : {&s.f, &m_tq}) {
-          f->x[i] = T(b[c++]);
-          f->y[i] = T(b[c++]);
-          f->z[i] = T(b[c++]);
-        }
-        intact[i] = index_t(b[c++]);
-      }
-    }
+    ghost_fields({&s.f, &m_tq}, &intact);
   }
 
   /// Whether distribute() was called.
@@ -1113,21 +1083,25 @@ private:
   }
 
   // The pairs' other-rank nodes: u, v and omega from their owners.
-  void exchange_ghosts(NodeState<T>& s) {
+  void exchange_ghosts(NodeState<T>& s) { ghost_fields({&s.u, &s.v, &m_omega}, nullptr); }
+
+  // The pairs' other-rank nodes' `fields` (and `counts`, if given) from
+  // their owners, one message per neighbour.
+  void ghost_fields(std::initializer_list<Field3<T>*> fields, std::vector<index_t>* counts) {
     Dist& d = m_dist;
-    constexpr std::size_t W = 9;
-    const std::size_t P = d.send.size();
+    const std::size_t W = 3 * fields.size() + (counts ? 1 : 0), P = d.send.size();
     for (std::size_t q = 0; q < P; ++q) {
       std::vector<double>& b = d.sbuf[q];
       b.resize(d.send[q].size() * W);
       std::size_t c = 0;
       for (index_t g : d.send[q]) {
         const std::size_t i = std::size_t(g);
-        for (const Field3<T>* f : {&s.u, &s.v, &m_omega}) {
+        for (const Field3<T>* f : fields) {
           b[c++] = double(f->x[i]);
           b[c++] = double(f->y[i]);
           b[c++] = double(f->z[i]);
         }
+        if (counts) b[c++] = double((*counts)[i]);
       }
       d.rbuf[q].resize(d.recv[q].size() * W);
     }
@@ -1137,11 +1111,12 @@ private:
       std::size_t c = 0;
       for (index_t g : d.recv[q]) {
         const std::size_t i = std::size_t(g);
-        for (Field3<T>* f : {&s.u, &s.v, &m_omega}) {
+        for (Field3<T>* f : fields) {
           f->x[i] = T(b[c++]);
           f->y[i] = T(b[c++]);
           f->z[i] = T(b[c++]);
         }
+        if (counts) (*counts)[i] = index_t(b[c++]);
       }
     }
   }
