@@ -280,8 +280,12 @@ public:
   /// serially, bitwise as the uninterrupted run; and outputs read from the
   /// whole state are the serial ones. Cost: one allgather of the state,
   /// about (10 + bonds per node) doubles a node. The run goes on
-  /// distributed afterwards.
-  void gather_state() {
+  /// distributed afterwards. `histories = false` gathers the node fields
+  /// alone (u, v, f, intact counts, angular velocities, contact forces and
+  /// torques: 19 doubles a node), enough for observers that read no bond
+  /// history (energies, damage from the intact counts, displacements); the
+  /// other ranks' bond and pair histories here stay stale.
+  void gather_state(bool histories = true) {
     if (!m_dist.comm) return;
     static_assert(std::is_arithmetic_v<history_type> && sizeof(history_type) <= 4,
                   "pdem::Solver::gather_state: the bond history must be a number that a double holds exactly");
@@ -297,7 +301,8 @@ public:
         mine.push_back(double(f->z[i]));
       }
       mine.push_back(double(m_intact[i]));
-      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) mine.push_back(double(m_hist[std::size_t(k)]));
+      if (histories)
+        for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) mine.push_back(double(m_hist[std::size_t(k)]));
     }
     m_dist.comm->allgather(mine, all, counts);
     std::vector<std::size_t> at(counts.size(), 0);
@@ -310,11 +315,13 @@ public:
         f->z[i] = T(all[c++]);
       }
       m_intact[i] = index_t(all[c++]);
-      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) m_hist[std::size_t(k)] = history_type(all[c++]);
+      if (histories)
+        for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) m_hist[std::size_t(k)] = history_type(all[c++]);
     }
+    if constexpr (Contact::enabled) m_contact.gather_state(histories);
+    if (!histories) return;
     m_slots_stale = true;  // the lattice loop's copy of the histories
     std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));
-    if constexpr (Contact::enabled) m_contact.gather_state();
     m_energy.gathered(*this);
   }
 

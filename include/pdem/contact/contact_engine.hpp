@@ -258,8 +258,9 @@ public:
   /// Solver::gather_state's contact part (collective): every node's
   /// angular velocity, contact force and torque from its owner, every
   /// pair's tangential history and touch flag from its first node's owner,
-  /// every wall entry's history from its node's owner.
-  void gather_state() {
+  /// every wall entry's history from its node's owner (`histories`
+  /// false: the node fields alone).
+  void gather_state(bool histories) {
     Dist& d = m_dist;
     const int me = d.comm->rank();
     const std::size_t n = d.owner.size();
@@ -276,14 +277,16 @@ public:
         put(m_tq, i);
         put(m_fc, i);
       }
-    for (std::size_t p = 0; p < m_pi.size(); ++p)
-      if (d.owner[std::size_t(m_pi[p])] == me) {
-        put(m_pft, p);
-        mine.push_back(double(m_ptouch[p]));
-      }
-    for (const WallData& w : m_walls)
-      for (std::size_t a = 0; a < w.nodes.size(); ++a)
-        if (d.owner[std::size_t(w.nodes[a])] == me) put(w.ft, a);
+    if (histories) {
+      for (std::size_t p = 0; p < m_pi.size(); ++p)
+        if (d.owner[std::size_t(m_pi[p])] == me) {
+          put(m_pft, p);
+          mine.push_back(double(m_ptouch[p]));
+        }
+      for (const WallData& w : m_walls)
+        for (std::size_t a = 0; a < w.nodes.size(); ++a)
+          if (d.owner[std::size_t(w.nodes[a])] == me) put(w.ft, a);
+    }
     d.comm->allgather(mine, d.all, d.counts);
     std::vector<std::size_t> at(d.counts.size(), 0);
     for (std::size_t q = 1; q < d.counts.size(); ++q) at[q] = at[q - 1] + std::size_t(d.counts[q - 1]);
@@ -298,6 +301,7 @@ public:
       get(m_tq, i, c);
       get(m_fc, i, c);
     }
+    if (!histories) return;
     for (std::size_t p = 0; p < m_pi.size(); ++p) {
       std::size_t& c = at[std::size_t(d.owner[std::size_t(m_pi[p])])];
       get(m_pft, p, c);

@@ -37,12 +37,14 @@
 #include <charconv>
 #include <cmath>
 #include <concepts>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -336,12 +338,34 @@ public:
   /// minutes, at a signal, at the policy's stop_after_steps). Returns true
   /// when the program must stop now (a signal, or stop_after_steps): it
   /// then writes what it writes at the end and returns exit_status().
+  /// In a distributed run (Solver::distribute) the ranks decide together
+  /// (one integer reduction a step: a signal or a timer on any rank is
+  /// every rank's), and the state is gathered (Solver::gather_state)
+  /// before it is saved, so every rank writes the serial run's checkpoint.
   template <class S>
-  bool before_step(const S& s) {
-    const CheckpointReason why = m_when.due(s.step_count());
+  bool before_step(S& s) {
+    CheckpointReason why = m_when.due(s.step_count());
+    int sig = why == CheckpointReason::signal ? stop_requested() : 0;
+    if constexpr (requires { s.communicator()->allreduce_sum(std::span<std::int64_t>{}); }) {
+      if (auto* comm = s.communicator()) {
+        // Per reason, in due()'s order of precedence, how many ranks have
+        // it; then the signals.
+        std::int64_t v[7] = {};
+        v[int(why)] = 1;
+        v[5] = sig == SIGINT ? 1 : 0;
+        v[6] = sig != 0 && sig != SIGINT ? 1 : 0;
+        comm->allreduce_sum(v);
+        why = CheckpointReason::none;
+        for (int r = 1; r <= 4 && why == CheckpointReason::none; ++r)
+          if (v[r] > 0) why = CheckpointReason(r);
+        sig = v[6] > 0 ? SIGTERM : v[5] > 0 ? SIGINT : 0;
+      }
+    }
     if (why == CheckpointReason::none) return false;
+    if constexpr (requires { s.gather_state(); })
+      if (s.communicator()) s.gather_state();
     save(s);
-    if (why == CheckpointReason::signal) m_stop_signal = stop_requested();
+    if (why == CheckpointReason::signal) m_stop_signal = sig;
     return CheckpointSchedule::stops(why);
   }
 

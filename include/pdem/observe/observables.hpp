@@ -8,26 +8,58 @@
 ///
 /// `S` is a pdem::Solver (anything with state(), families(),
 /// bond_history() and a `law_type` with `is_broken(history)`).
+///
+/// In a distributed run (Solver::distribute) the sums and counts are the
+/// run's, collective: each rank counts its own nodes and the ranks' counts
+/// are added (exactly: kinetic_energy is a parallel::ExactSum, in the
+/// serial run too), so every rank gets the serial run's value.
 
+#include <pdem/detail/parallel.hpp>
+#include <pdem/parallel/communicator.hpp>
 #include <pdem/types.hpp>
 
 #include <concepts>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace pdem::observe {
 
-/// Translational kinetic energy sum_i m_i |v_i|^2 / 2 [J], summed in node
-/// order (the same value for any thread count).
+namespace detail {
+// The communicator of a distributed run (null: serial), and whether node i
+// is this rank's.
+template <class S>
+parallel::Communicator* comm_of(const S& s) {
+  if constexpr (requires { s.communicator(); }) return s.communicator();
+  else return nullptr;
+}
+template <class S>
+auto mine(const S& s) {
+  const std::uint8_t* own = nullptr;
+  if constexpr (requires { s.owned_nodes(); })
+    if (comm_of(s) && !s.owned_nodes().empty()) own = s.owned_nodes().data();
+  return [own](std::size_t i) { return !own || own[i] != 0; };
+}
+// The sum over the ranks of `n` (n itself in a serial run).
+inline long long over_ranks(long long n, parallel::Communicator* c) {
+  if (!c) return n;
+  std::int64_t v[1] = {std::int64_t(n)};
+  c->allreduce_sum(v);
+  return (long long)v[0];
+}
+}  // namespace detail
+
+/// Translational kinetic energy sum_i m_i |v_i|^2 / 2 [J]: each node's
+/// term in double, summed exactly over the nodes (the same value for any
+/// thread count, and on any number of ranks).
 template <class S>
 double kinetic_energy(const S& s) {
   const auto& st = s.state();
-  double e = 0.0;
-  for (std::size_t i = 0; i < st.size(); ++i) {
+  auto e = pdem::detail::exact_sums<1>(st.size(), detail::mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
     const double vx = st.v.x[i], vy = st.v.y[i], vz = st.v.z[i];
-    e += 0.5 * double(st.mass[i]) * (vx * vx + vy * vy + vz * vz);
-  }
-  return e;
+    acc[0] = 0.5 * double(st.mass[i]) * (vx * vx + vy * vy + vz * vz);
+  });
+  return pdem::detail::reduce_exact(e, detail::comm_of(s))[0];
 }
 
 /// Broken directed bonds of the nodes [first, first + count) [-] (each
@@ -37,11 +69,14 @@ long long broken_bonds(const S& s, std::size_t first, std::size_t count) {
   using Law = typename S::law_type;
   const auto& off = s.families().offsets;
   const auto& hist = s.bond_history();
+  const auto own = detail::mine(s);
   long long n = 0;
-  const auto k0 = std::size_t(off[first]), k1 = std::size_t(off[first + count]);
 #pragma omp parallel for reduction(+ : n) schedule(static)
-  for (std::size_t k = k0; k < k1; ++k) n += Law::is_broken(hist[k]) ? 1 : 0;
-  return n;
+  for (std::size_t i = first; i < first + count; ++i) {
+    if (!own(i)) continue;
+    for (auto k = off[i]; k < off[i + 1]; ++k) n += Law::is_broken(hist[std::size_t(k)]) ? 1 : 0;
+  }
+  return detail::over_ranks(n, detail::comm_of(s));
 }
 
 /// Broken directed bonds of every node [-].
@@ -56,13 +91,15 @@ long long broken_bonds_of(const S& s, const std::vector<index_t>& nodes) {
   using Law = typename S::law_type;
   const auto& off = s.families().offsets;
   const auto& hist = s.bond_history();
+  const auto own = detail::mine(s);
   long long n = 0;
 #pragma omp parallel for reduction(+ : n) schedule(static)
   for (std::size_t q = 0; q < nodes.size(); ++q) {
     const auto i = std::size_t(nodes[q]);
+    if (!own(i)) continue;
     for (auto k = off[i]; k < off[i + 1]; ++k) n += Law::is_broken(hist[std::size_t(k)]) ? 1 : 0;
   }
-  return n;
+  return detail::over_ranks(n, detail::comm_of(s));
 }
 
 /// Directed bonds of the nodes [first, first + count) [-].
