@@ -50,6 +50,11 @@ foreach(pdem_src IN LISTS pdem_example_files pdem_paper_files)
   pdem_add_example(${pdem_name} "${pdem_src}")
   if(pdem_src IN_LIST pdem_paper_files)
     target_link_libraries(${pdem_name} PRIVATE pdem_example_support)
+    # Under mpirun the paper drivers distribute their run (support/ranks.hpp).
+    if(TARGET pdem_mpi)
+      target_link_libraries(${pdem_name} PRIVATE pdem::mpi)
+      target_compile_definitions(${pdem_name} PRIVATE PDEM_EXAMPLES_MPI=1)
+    endif()
   endif()
 endforeach()
 

@@ -154,4 +154,23 @@ if(TARGET pdem_mpi)
         ENVIRONMENT "${pdem_mpi_env}")
     endforeach()
   endforeach()
+  # The paper drivers under mpiexec write the serial run's files
+  # (mpi/drivers_vs_serial.sh): the serial references once (a fixture),
+  # then 1-4 ranks; on 3, a checkpoint resumed on 2 ranks.
+  if(PDEM_BUILD_EXAMPLES)
+    set(pdem_drivers_work "${CMAKE_CURRENT_BINARY_DIR}/mpi_drivers")
+    set(pdem_drivers_sh "${CMAKE_CURRENT_SOURCE_DIR}/mpi/drivers_vs_serial.sh")
+    add_test(NAME mpi_drivers:serial
+      COMMAND bash ${pdem_drivers_sh} serial ${pdem_drivers_work} $<TARGET_FILE:dc_test> $<TARGET_FILE:crushable_stack>)
+    set_tests_properties(mpi_drivers:serial PROPERTIES
+      LABELS mpi FIXTURES_SETUP pdem_drivers_serial TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1")
+    foreach(pdem_np 1 2 3 4)
+      add_test(NAME mpi_drivers:np${pdem_np}
+        COMMAND bash ${pdem_drivers_sh} ${pdem_np} ${pdem_drivers_work} $<TARGET_FILE:dc_test>
+                $<TARGET_FILE:crushable_stack> ${MPIEXEC_EXECUTABLE} ${MPIEXEC_PREFLAGS})
+      set_tests_properties(mpi_drivers:np${pdem_np} PROPERTIES
+        LABELS mpi FIXTURES_REQUIRED pdem_drivers_serial TIMEOUT 300
+        ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+    endforeach()
+  endif()
 endif()

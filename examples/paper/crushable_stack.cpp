@@ -4,6 +4,7 @@
 /// section 4).
 ///
 ///   ./build/examples/crushable_stack --out out/stack
+///   mpirun -np 2 ./build/examples/crushable_stack --out out/stack   # on 2 ranks, the same files
 ///
 /// Three copies of the DC disc without its pre-crack (D = 50 mm, t = 25 mm,
 /// axis along y) rest on each other, centred at z = 25, 75 and 125 mm. The
@@ -82,7 +83,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   using S = Solver<BilinearSoftening<T>, HertzMindlin<T>, CellListSearch, Integ>;
   WallClock clock;
   const int threads = set_threads(o.run.threads);
-  const auto out = prepare_output_dir(o.run.out);
+  const auto out = ranks().output_dir(prepare_output_dir(o.run.out), !o.restart.resume.empty());
 
   DiscGeometry g;
   g.resolution = o.run.resolution;
@@ -149,6 +150,8 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   Checkpointer ck("crushable_stack", o.restart, out, stack_option_values(o), argv[0]);
   ck.track_file(out / "wall_force.csv");
   if (ck.resuming()) ck.resume(s);
+  ranks().distribute(s);     // under mpirun (support/ranks.hpp); after a resume
+  ranks().observe(s, true);  // the outputs below read every node
 
   io::Recorder<S> rec(s, out, "stack", ck.resuming());
   rec.add_column("wall_displacement_m", displacement);
@@ -181,6 +184,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   std::vector<Json> snap_list;
   keep_jsons(ck, "snapshots", snap_list);
   auto snapshot = [&](const std::string& tag, const std::string& title) {
+    ranks().observe(s, true);
     Json e = damage_snapshot(rec, s, out, tag, title, section_nodes, frame, h);
     e["wall_displacement_m"] = displacement();
     e["top_wall_force_N"] = top_force();
@@ -207,6 +211,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   ck.keep("before_time", before_time);
   ck.keep("before_step", before_step);
   auto roll = [&] {
+    ranks().observe(s, true);  // the stress reads the bond histories
     replace_snapshot(s, out, "before_crack", "state");
     const auto sig = s.stress();
     before_xx = io::take_section(s, section_nodes, sig[0], frame);
@@ -329,7 +334,10 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
 
     count_broken();
     curve_row(k % (energy_row_stride * rec_every) == 0 || k == n_steps);
-    if (k % series_every == 0 || k == n_steps) rec.record();
+    if (k % series_every == 0 || k == n_steps) {
+      ranks().observe(s, true);  // the VTU's fields (the stress reads the bond histories)
+      rec.record();
+    }
     const double F = top_force();
     if (F > peak_force) {
       peak_force = F;
@@ -419,6 +427,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
 }  // namespace
 
 int main(int argc, char** argv) {
+  Ranks::init(argc, argv);  // MPI under mpirun
   StackOptions o;
   o.run.resolution = default_resolution;
   o.run.rate = 0.05;

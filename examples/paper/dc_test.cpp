@@ -4,6 +4,7 @@
 ///
 ///   ./build/examples/dc_test --out out/dc            # default resolution
 ///   ./build/examples/dc_test --resolution 64 --out out/dc64   # the paper's h
+///   mpirun -np 4 ./build/examples/dc_test --resolution 64 --out out/dc64   # on 4 ranks, the same files
 ///
 /// A disc (D = 50 mm, t = 25 mm, axis along y) lies between two rigid walls
 /// tangent to its node spheres; the lower wall moves up at --rate, the upper
@@ -93,7 +94,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   using S = Solver<BilinearSoftening<T>, HertzMindlin<T>, CellListSearch, Integ>;
   WallClock clock;
   const int threads = set_threads(o.run.threads);
-  const auto out = prepare_output_dir(o.run.out);
+  const auto out = ranks().output_dir(prepare_output_dir(o.run.out), !o.restart.resume.empty());
 
   DiscGeometry g;
   g.resolution = o.run.resolution;
@@ -151,6 +152,8 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   Checkpointer ck("dc_test", o.restart, out, dc_option_values(o), argv[0]);
   ck.track_file(out / "stress_strain.csv");
   if (ck.resuming()) ck.resume(s);
+  ranks().distribute(s);  // under mpirun (support/ranks.hpp); after a resume
+  ranks().observe(s, true);  // the outputs below read every node
 
   io::Recorder<S> rec(s, out, "dc", ck.resuming());
   rec.add_column("axial_strain", strain);
@@ -195,6 +198,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   clock.setup_done();
 
   auto snapshot = [&](const std::string& tag, const std::string& title) {
+    ranks().observe(s, true);
     Json e = damage_snapshot(rec, s, out, tag, title, section_nodes, frame, h);
     e["axial_strain"] = strain();
     e["tensile_stress_Pa"] = load() / area;
@@ -220,6 +224,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   keep_section(ck, "peak_section", peak_section);
   keep_section(ck, "peak_softening", peak_softening);
   auto write_peak = [&] {
+    ranks().observe(s, true);
     replace_snapshot(s, out, "dc_peak", "peak");
     peak_section = io::take_section(s, section_nodes, s.damage(), frame);
     peak_softening = io::take_section(s, section_nodes, observe::mean_bond_damage(s), frame);
@@ -323,7 +328,10 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
     curve.row(energy.row(s, {eps, sig, P, double(broken) / double(s.num_bonds()), observe::kinetic_energy(s), s.time(),
                              load_lower()},
                           k % (energy_row_stride * rec_every) == 0 || k == n_steps));
-    if (k % series_every == 0 || k == n_steps) rec.record();
+    if (k % series_every == 0 || k == n_steps) {
+      ranks().observe(s, true);  // the VTU's fields (the stress reads the bond histories)
+      rec.record();
+    }
 
     if (sig > peak) {
       peak = sig;
@@ -396,6 +404,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  Ranks::init(argc, argv);  // MPI under mpirun
   DcOptions o;
   o.run.resolution = default_resolution;
   o.run.rate = default_rate;

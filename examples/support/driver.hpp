@@ -7,6 +7,7 @@
 
 #include "cli.hpp"
 #include "json.hpp"
+#include "ranks.hpp"
 
 #include <pdem/pdem.hpp>
 
@@ -194,6 +195,7 @@ Json parameters_json(const RunOptions& o, const Law& law, double h, double dt, d
   p["rate_m_per_s"] = o.rate;
   p["precision"] = o.precision;
   p["threads"] = threads;
+  p["ranks"] = ranks().size();  // MPI ranks (mpirun -np; 1 without)
   p["contact_skin"] = o.skin;
   p["contact_updates"] = o.contact_updates;
   p["E_Pa"] = o.mat.E;
@@ -295,7 +297,10 @@ int driver_main(Cli& cli, int argc, const char* const* argv, Check&& check, Run&
   try {
     return run();
   } catch (const std::exception& e) {
-    std::cerr << cli.program() << ": error: " << e.what() << "\n";
+    std::cerr << cli.program();
+    if (ranks().distributed()) std::cerr << " (rank " << ranks().rank() << ")";
+    std::cerr << ": error: " << e.what() << "\n";
+    if (ranks().distributed()) ranks().abort(1);  // the other ranks would wait for this one
     return 1;
   }
 }

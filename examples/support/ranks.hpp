@@ -1,0 +1,153 @@
+#pragma once
+/// The paper drivers under `mpirun -np K` (docs/scaling.md, "The drivers
+/// under mpirun"). Built with pdem::mpi (PDEM_EXAMPLES_MPI), a driver
+/// started by mpirun initialises MPI and distributes its solver over the
+/// ranks (Solver::distribute, a bisection across the lattice rows); each
+/// rank steps its own nodes, bitwise as the serial run. Observation is
+/// replicated: before the driver reads the state (records, snapshots,
+/// summaries), Solver::gather_state brings every rank the whole state, so
+/// every rank computes the same outputs as the serial run. Rank 0 writes
+/// them into --out and prints; the other ranks write theirs into a private
+/// scratch directory, removed at exit, and print nothing. Started without
+/// mpirun, a driver is the serial program it always was.
+///
+/// @code
+/// int main(int argc, char** argv) {
+///   pdem::examples::Ranks::init(argc, argv);   // first: MPI_Init under mpirun
+///   ...
+///   ranks().distribute(solver);               // after the walls are added
+///   ranks().observe(solver);                  // before reading the state (collective)
+/// }
+/// @endcode
+
+#include <pdem/pdem.hpp>
+#ifdef PDEM_EXAMPLES_MPI
+#include <pdem/mpi/communicator.hpp>
+
+#include <mpi.h>
+#endif
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+#include <unistd.h>
+
+namespace pdem::examples {
+
+class Ranks {
+public:
+  /// Sets up the process's ranks: MPI when started by mpirun (Open MPI's
+  /// OMPI_COMM_WORLD_SIZE, or PMI_SIZE, in the environment) and built with
+  /// pdem::mpi; otherwise one rank. Started by mpirun on more than one rank
+  /// without MPI in the build, it stops with the reason.
+  static Ranks& init(int& argc, char**& argv) {
+    Ranks& r = instance();
+    const char* env = std::getenv("OMPI_COMM_WORLD_SIZE");
+    if (!env) env = std::getenv("PMI_SIZE");
+    const int launched = env ? std::atoi(env) : 1;
+#ifdef PDEM_EXAMPLES_MPI
+    if (launched > 1 || std::getenv("OMPI_COMM_WORLD_SIZE")) {
+      MPI_Init(&argc, &argv);
+      r.m_mpi = true;
+      r.m_comm = std::make_unique<mpi::Communicator>(MPI_COMM_WORLD);
+      r.m_rank = r.m_comm->rank();
+      r.m_size = r.m_comm->size();
+      std::atexit([] { instance().finish(); });
+      if (r.m_rank != 0) {  // one rank speaks
+        if (!std::freopen("/dev/null", "w", stdout)) std::perror("freopen");
+      }
+    }
+#else
+    (void)argc;
+    (void)argv;
+    if (launched > 1) {
+      std::fprintf(stderr,
+                   "pdem: started on %d ranks, but this driver was built without MPI: install libopenmpi-dev "
+                   "openmpi-bin and configure again (PDEM_MPI=AUTO or ON), or run it without mpirun\n",
+                   launched);
+      std::exit(1);
+    }
+#endif
+    return r;
+  }
+  static Ranks& instance() {
+    static Ranks r;
+    return r;
+  }
+
+  int rank() const noexcept { return m_rank; }
+  int size() const noexcept { return m_size; }
+  bool distributed() const noexcept { return m_size > 1; }
+
+  /// Rank 0: `out`; another rank: its scratch directory for the same
+  /// files (removed at exit), holding a copy of `out` when `resuming` (the
+  /// checkpoint and the outputs that a resumed run cuts back and appends to).
+  std::filesystem::path output_dir(const std::filesystem::path& out, bool resuming) {
+    if (m_rank == 0) return out;
+    namespace fs = std::filesystem;
+    m_scratch = fs::temp_directory_path() / ("pdem_rank" + std::to_string(m_rank) + "_" + std::to_string(getpid()));
+    std::error_code ec;
+    fs::create_directories(m_scratch, ec);
+    if (!ec && resuming) fs::copy(out, m_scratch, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+    if (ec) throw std::runtime_error("rank " + std::to_string(m_rank) + ": cannot prepare its scratch directory " +
+                                     m_scratch.string() + ": " + ec.message());
+    return m_scratch;
+  }
+
+  /// Distributes `s` over the ranks (no-op on one rank).
+  template <class S>
+  void distribute(S& s) {
+#ifdef PDEM_EXAMPLES_MPI
+    if (distributed()) s.distribute(parallel::rcb_across_rows(s, m_size).owner, *m_comm);
+#else
+    (void)s;
+#endif
+  }
+
+  /// Before the driver reads the state: every rank gets the whole state
+  /// (`histories`: the bond and contact histories too, for VTU stress and
+  /// bond-damage sections). Collective; a no-op on one rank.
+  template <class S>
+  void observe(S& s, bool histories = false) {
+    if (distributed()) s.gather_state(histories);
+  }
+
+  /// A failure on one rank: stop them all (the others would wait forever).
+  [[noreturn]] void abort(int code) {
+#ifdef PDEM_EXAMPLES_MPI
+    if (m_mpi) MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+    std::exit(code);
+  }
+
+private:
+  Ranks() = default;
+  void finish() {
+    if (!m_scratch.empty()) {
+      std::error_code ec;
+      std::filesystem::remove_all(m_scratch, ec);
+    }
+#ifdef PDEM_EXAMPLES_MPI
+    m_comm.reset();
+    int done = 0;
+    MPI_Finalized(&done);
+    if (m_mpi && !done) MPI_Finalize();
+#endif
+  }
+  int m_rank = 0, m_size = 1;
+  bool m_mpi = false;
+  std::filesystem::path m_scratch;
+#ifdef PDEM_EXAMPLES_MPI
+  std::unique_ptr<mpi::Communicator> m_comm;
+#endif
+};
+
+/// The process's ranks (Ranks::init first).
+inline Ranks& ranks() { return Ranks::instance(); }
+
+}  // namespace pdem::examples
