@@ -9,7 +9,15 @@
 # sanitizer run (`ctest -LE '^long$'`):
 #
 #   TEST_CASE("..." * doctest::test_suite("long")) { ... }
-#   TEST_SUITE("long") { TEST_CASE(...) {...} }        // a whole block/file
+#   TEST_SUITE("long") { TEST_CASE(...) {...} }        // a whole block
+#   TEST_SUITE_BEGIN("long"); ... TEST_SUITE_END();      // a whole file
+#
+# "long" means a case whose point is its length: thousands of steps of code
+# that shorter cases run too (energy drift, stability sweeps, rupture at
+# three loading rates). Its physics is checked in the Release run; under the
+# sanitizers it would repeat the same code paths 5-10 times slower. A file
+# that is long throughout (TEST_SUITE_BEGIN("long")) is not even built in a
+# sanitizer build (PDEM_SANITIZE).
 #
 # Files are globbed with CONFIGURE_DEPENDS: a new *_test.cpp is picked up by
 # the next build without re-running cmake by hand.
@@ -47,7 +55,13 @@ list(FILTER pdem_test_sources EXCLUDE REGEX "^install/")
 list(FILTER pdem_test_sources EXCLUDE REGEX "^mpi/")
 list(SORT pdem_test_sources)
 
+set(pdem_test_count 0)
 foreach(pdem_src IN LISTS pdem_test_sources)
+  file(READ "${pdem_src}" pdem_text)
+  if(PDEM_SANITIZE AND pdem_text MATCHES "\nTEST_SUITE_BEGIN\\(\"long\"\\);")
+    continue()
+  endif()
+  math(EXPR pdem_test_count "${pdem_test_count} + 1")
   string(REGEX REPLACE "\\.cpp$" "" pdem_name "${pdem_src}")
   string(REPLACE "/" "_" pdem_name "${pdem_name}")
   if(TARGET ${pdem_name})
@@ -69,7 +83,6 @@ foreach(pdem_src IN LISTS pdem_test_sources)
   if(pdem_src STREQUAL "solver/kernel_loads_test.cpp" OR pdem_src STREQUAL "solver/bond_runs_test.cpp")
     target_link_libraries(${pdem_name} PRIVATE pdem_native pdem_vector_math)
   else()
-    file(READ "${pdem_src}" pdem_text)
     if(pdem_text MATCHES "#include <pdem/pdem.hpp>")
       target_precompile_headers(${pdem_name} REUSE_FROM pdem_test_pch)
     endif()
@@ -90,7 +103,6 @@ foreach(pdem_src IN LISTS pdem_test_sources)
       FAIL_REGULAR_EXPRESSION "test cases: +0 \\|")
 endforeach()
 
-list(LENGTH pdem_test_sources pdem_test_count)
 message(STATUS "pdem: ${pdem_test_count} test executable(s) from tests/**/*_test.cpp")
 
 # install_consumer: `cmake --install` this build into a scratch prefix, then
@@ -144,7 +156,14 @@ if(TARGET pdem_mpi)
     if(PDEM_SANITIZE)
       list(APPEND pdem_mpi_env "ASAN_OPTIONS=detect_leaks=0")
     endif()
-    foreach(pdem_np 1 2 3 4)
+    # Under the sanitizers, 2 and 3 ranks: one neighbour and two, the halo
+    # and exchange code paths there are; 1 and 4 ranks run in Release.
+    if(PDEM_SANITIZE)
+      set(pdem_nps 2 3)
+    else()
+      set(pdem_nps 1 2 3 4)
+    endif()
+    foreach(pdem_np IN LISTS pdem_nps)
       add_test(NAME ${pdem_name}:np${pdem_np}
         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${pdem_np} ${MPIEXEC_PREFLAGS}
                 $<TARGET_FILE:${pdem_name}> ${MPIEXEC_POSTFLAGS})

@@ -385,7 +385,8 @@ TEST_CASE("checkpoint restart with contact: the resumed run is bitwise the unint
   CHECK_THROWS_WITH(io::load_checkpoint(*c, path.string() + ".missing"), doctest::Contains("cannot open"));
 }
 
-TEST_CASE("the contact step limit holds for a compressed frictional packing: 0.95 of it stays bounded over 4000 steps") {
+TEST_CASE("the contact step limit holds for a compressed frictional packing: 0.95 of it stays bounded over 4000 steps" *
+          doctest::test_suite("long")) {
   // 216 free spheres in a simple cubic packing pressed by six walls to the
   // reference overlap (5 % of R at every contact), elastic, seeded with
   // small velocities and spins. Measured: the packing diverges from 1.7 times

@@ -77,7 +77,7 @@ Run run(double dt_ratio, long long steps, bool pv, bool sc) {
 }  // namespace
 
 TEST_CASE_TEMPLATE("energy conservation: kinetic + elastic of an undamped body drifts < 1e-4 over 10,000 steps at "
-                   "half the critical time step (symplectic Verlet)",
+                   "half the critical time step (symplectic Verlet)" * doctest::test_suite("long"),
                    T, float, double) {
   const pdem::test::ThreadCount one(1);
   const auto r = run<T>(0.5, 10000, false, false);

@@ -89,6 +89,10 @@ struct Block {
 
 }  // namespace
 
+// Every case here is long (thousands of steps of code the other tests run too):
+// the sanitizer build does not build this file (tests/CMakeLists.txt).
+TEST_SUITE_BEGIN("long");
+
 TEST_CASE_TEMPLATE("stability: energy stays bounded for 10,000 steps at 0.9 of the estimated critical step", T, float,
                    double) {
   const pdem::test::ThreadCount one(1);
@@ -174,3 +178,5 @@ TEST_CASE("stability: instability begins above the estimate (conservative), near
   }
   CHECK(thrown);
 }
+
+TEST_SUITE_END();

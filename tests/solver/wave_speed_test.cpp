@@ -99,6 +99,10 @@ struct Chain {
 
 }  // namespace
 
+// Every case here is long (thousands of steps of code the other tests run too):
+// the sanitizer build does not build this file (tests/CMakeLists.txt).
+TEST_SUITE_BEGIN("long");
+
 TEST_CASE("plane wave: a long-wave pulse in uniaxial strain travels at sqrt(1.2 E / rho) within 3 %, following the "
           "lattice's exact plane wave until the lateral relief arrives") {
   const double c0 = std::sqrt(1.2 * E / rho);
@@ -164,3 +168,5 @@ TEST_CASE("plane wave: a long-wave pulse in uniaxial strain travels at sqrt(1.2 
   // Dispersion of PD scales as (delta / sigma)^2: the long-wave limit is c0.
   CHECK(std::abs(cl / c0 - 1) < 0.003);
 }
+
+TEST_SUITE_END();

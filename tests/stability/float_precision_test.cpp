@@ -40,6 +40,10 @@ EnergyRecord vibrate(long long steps, Vec3d* centre_u = nullptr) {
 
 }  // namespace
 
+// Every case here is long (thousands of steps of code the other tests run too):
+// the sanitizer build does not build this file (tests/CMakeLists.txt).
+TEST_SUITE_BEGIN("long");
+
 TEST_CASE("float precision: 100,000 undamped steps 0.15 m from the origin; energy within 5 %, mean drift < 0.1 %, "
           "float's mean energy within 0.2 % of double's") {
   const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
@@ -59,3 +63,5 @@ TEST_CASE("float precision: 100,000 undamped steps 0.15 m from the origin; energ
   CHECK(std::abs(f.drift()) < 1e-3);
   CHECK(std::abs(f.late / d.late - 1) < 2e-3);
 }
+
+TEST_SUITE_END();

@@ -39,6 +39,10 @@ double inverse_length_sum(int m) {
 
 }  // namespace
 
+// Every case here is long (thousands of steps of code the other tests run too):
+// the sanitizer build does not build this file (tests/CMakeLists.txt).
+TEST_SUITE_BEGIN("long");
+
 TEST_CASE("horizon m = 2 to 5: interior bond counts equal the lattice's ball count and every family an O(n^2) brute "
           "force; stable estimate = sqrt(2 rho / (c V sum 1/|xi|)); at 0.9 of it energy within 10 % and mean drift < 0.5 %") {
   const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
@@ -89,3 +93,5 @@ TEST_CASE("horizon m = 2 to 5: interior bond counts equal the lattice's ball cou
     CHECK(std::abs(r.drift()) < 0.005);
   }
 }
+
+TEST_SUITE_END();

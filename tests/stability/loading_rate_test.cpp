@@ -66,6 +66,10 @@ Outcome pull(double rate) {
 
 }  // namespace
 
+// Every case here is long (thousands of steps of code the other tests run too):
+// the sanitizer build does not build this file (tests/CMakeLists.txt).
+TEST_SUITE_BEGIN("long");
+
 TEST_CASE("loading rate 1, 10 and 100 times the paper's 0.001 m/s: bar pulled to rupture, no NaN, damage in [0, 1] "
           "and irreversible") {
   const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
@@ -90,3 +94,5 @@ TEST_CASE("loading rate 1, 10 and 100 times the paper's 0.001 m/s: bar pulled to
     if (rate <= 1e-2) CHECK(std::abs(o.final_force) < 0.1 * o.peak);
   }
 }
+
+TEST_SUITE_END();

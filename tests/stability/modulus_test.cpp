@@ -48,6 +48,10 @@ Run<T> run(double E) {
 
 }  // namespace
 
+// Every case here is long (thousands of steps of code the other tests run too):
+// the sanitizer build does not build this file (tests/CMakeLists.txt).
+TEST_SUITE_BEGIN("long");
+
 TEST_CASE_TEMPLATE("modulus 1e3 to 1e11 Pa: dt_crit sqrt(E) constant; at 0.9 dt_crit energy bounded (10 %) and the "
                    "relative energy history independent of E",
                    T, double, float) {
@@ -76,3 +80,5 @@ TEST_CASE_TEMPLATE("modulus 1e3 to 1e11 Pa: dt_crit sqrt(E) constant; at 0.9 dt_
     CHECK(diff < (dbl ? 1e-9 : 2e-2));
   }
 }
+
+TEST_SUITE_END();

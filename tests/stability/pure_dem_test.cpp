@@ -92,6 +92,10 @@ struct Shaken {
 
 }  // namespace
 
+// Every case here is long (thousands of steps of code the other tests run too):
+// the sanitizer build does not build this file (tests/CMakeLists.txt).
+TEST_SUITE_BEGIN("long");
+
 TEST_CASE("pure DEM (every bond broken), elastic and frictionless, at 0.4 of the contact limit: total energy "
           "conserved within 1 % over 10,000 steps, overlaps small, nothing escapes") {
   const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
@@ -150,3 +154,5 @@ TEST_CASE("pure DEM at 0.8 of the pair contact limit: stays finite and contained
   CHECK(worst < 0.2);
   CHECK(gain < 0.15);
 }
+
+TEST_SUITE_END();

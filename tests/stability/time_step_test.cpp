@@ -33,7 +33,7 @@ Solver<Pmb<T>> block(double ratio) {
 }  // namespace
 
 TEST_CASE_TEMPLATE("time step 0.1 to 0.95 of the stable estimate: energy bounded (within 10 %) and not growing "
-                   "(mean drift < 0.2 % double, < 1 % float) over 3000 steps",
+                   "(mean drift < 0.2 % double, < 1 % float) over 3000 steps" * doctest::test_suite("long"),
                    T, double, float) {
   const ThreadCount one_thread(1);  // small body: see stability_helpers.hpp
   for (double ratio : {0.1, 0.3, 0.5, 0.7, 0.9, 0.95}) {
