@@ -15,12 +15,15 @@
 //
 //   pdem_mpi_step: ranks=R threads=T contact=0|1 nodes=N bonds=B steps=S s_per_step=...
 //     comm_s_per_step=... bytes_per_step_per_rank=... rows_evaluated=... imbalance=...
+//     rebalance_s=... rebalance_moved=...
 //
 // s_per_step is the slowest rank's wall time per step; comm_s_per_step the
 // slowest rank's time in the exchanges and collectives (waiting included);
 // bytes_per_step_per_rank the mean bytes a rank sends per step (point to
 // point; --contact adds one allgather and one allreduce a step);
-// rows_evaluated the bond rows every rank evaluates together, over the
+// rebalance_s the slowest rank's time for one parallel::Balancer::rebalance
+// after the steps (--contact on 2 ranks or more; rebalance_moved the nodes
+// that changed rank); rows_evaluated the bond rows every rank evaluates together, over the
 // disc's rows (1 = no row twice).
 //
 //   OMP_NUM_THREADS=2 build/bench/pdem_mpi_step --per-D 64 --steps 40 [--contact]
@@ -112,6 +115,17 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
   double sec_max = 0.0, comm_max = 0.0, bytes_sum = 0.0;
   const double bytes = double(ex.bytes_sent() + comm.bytes_sent() - bytes0);
   long rows_sum = 0;
+  // One migration (distributed contact runs): the whole state gathered,
+  // a new bisection at the current positions and live work, new halos.
+  double rebalance_s = 0.0, rebalance_max = 0.0;
+  long long moved = 0;
+  if (contact && size > 1) {
+    MPI_Barrier(MPI_COMM_WORLD);
+    const auto r0 = std::chrono::steady_clock::now();
+    moved = pdem::parallel::Balancer().rebalance(s).nodes_moved;
+    rebalance_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+  }
+  MPI_Reduce(&rebalance_s, &rebalance_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   MPI_Reduce(&sec, &sec_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   MPI_Reduce(&comm_s, &comm_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   MPI_Reduce(&bytes, &bytes_sum, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
@@ -119,9 +133,10 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
   if (rank == 0)
     std::printf(
         "pdem_mpi_step: ranks=%d threads=%d contact=%d nodes=%zu bonds=%zu steps=%d s_per_step=%.6f "
-        "comm_s_per_step=%.6f bytes_per_step_per_rank=%.0f rows_evaluated=%.4f imbalance=%.4f\n",
+        "comm_s_per_step=%.6f bytes_per_step_per_rank=%.0f rows_evaluated=%.4f imbalance=%.4f "
+        "rebalance_s=%.4f rebalance_moved=%lld\n",
         size, threads, contact ? 1 : 0, n, s.num_bonds(), steps, sec_max / steps, comm_max / steps,
-        bytes_sum / steps / size, double(rows_sum) / double(rows), part.imbalance());
+        bytes_sum / steps / size, double(rows_sum) / double(rows), part.imbalance(), rebalance_max, moved);
 }
 
 }  // namespace

@@ -54,3 +54,4 @@
 #include <pdem/parallel/exact_sum.hpp>
 #include <pdem/parallel/halo.hpp>
 #include <pdem/parallel/rcb.hpp>
+#include <pdem/parallel/balancer.hpp>

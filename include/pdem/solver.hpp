@@ -324,8 +324,33 @@ public:
     m_energy.gathered(*this);
   }
 
+  /// Moves a distributed run to a new decomposition, mid-run (collective:
+  /// every rank, the same `owner`, rules as for distribute()): the nodes
+  /// that change rank take their state with them (u, v, f, bond histories
+  /// and intact counts, angular velocity, contact forces, every pair's and
+  /// wall entry's tangential history: a gather_state()), and the bond and
+  /// contact ghosts are planned anew. The run goes on bitwise as it would
+  /// have (the serial run's bits: tests/mpi/distributed_contact_mpi_test).
+  /// Cost: one gather of the whole state and a new halo plan, about what
+  /// a checkpoint costs. parallel::Balancer decides when.
+  void redistribute(std::span<const int> owner) {
+    if (!m_dist.comm)
+      throw InvalidArgument("redistribute", "a serial run", "call distribute() first; a serial run has no ranks");
+    gather_state(true);
+    distribute(owner, *m_dist.comm);
+  }
+
   /// The communicator of distribute() (null: a serial run).
   parallel::Communicator* communicator() const noexcept { return m_dist.comm; }
+  /// The rank of each node in a distributed run (empty: serial).
+  std::span<const int> node_owner() const noexcept { return m_dist.owner; }
+  /// The node ranges [rows[r], rows[r + 1]) that a distributed run keeps
+  /// on one rank (the lattice rows of the bond loop); empty when each node
+  /// may go to any rank.
+  std::span<const index_t> node_rows() const noexcept {
+    if (!m_lattice) return {};
+    return m_runs.row_begin;
+  }
   /// Nodes whose displacements this rank receives for its bond rows each evaluation.
   std::size_t bond_ghosts() const noexcept {
     std::size_t g = 0;

@@ -105,6 +105,28 @@ std::vector<char> bytes_of(const std::filesystem::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// The serial run, step by step: both wall forces and the contact count
+// after each step, to hold a distributed run's steps against.
+struct Reference {
+  S s = falling_blocks();
+  std::vector<Vec3d> wall;
+  std::vector<std::size_t> contacts;
+  explicit Reference(int steps) {
+    for (int k = 0; k < steps; ++k) {
+      s.step();
+      wall.push_back(s.wall_force(0));
+      wall.push_back(s.wall_force(1));
+      contacts.push_back(s.num_contacts());
+    }
+  }
+  // Step k's differences of d (wall forces, contact count) from the serial one.
+  long wrong_wall(const S& d, int k) const {
+    return (same(d.wall_force(0), wall[std::size_t(2 * k)]) ? 0 : 1) +
+           (same(d.wall_force(1), wall[std::size_t(2 * k + 1)]) ? 0 : 1);
+  }
+  long wrong_contacts(const S& d, int k) const { return d.num_contacts() == contacts[std::size_t(k)] ? 0 : 1; }
+};
+
 }  // namespace
 
 TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bitwise the serial run's through "
@@ -114,15 +136,10 @@ TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bit
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   constexpr int steps = 500;
 
-  S serial = falling_blocks();
-  std::vector<Vec3d> wall_serial;
-  std::vector<std::size_t> contacts_serial;
-  for (int k = 0; k < steps; ++k) {
-    serial.step();
-    wall_serial.push_back(serial.wall_force(0));
-    wall_serial.push_back(serial.wall_force(1));
-    contacts_serial.push_back(serial.num_contacts());
-  }
+  const Reference ref(steps);
+  const S& serial = ref.s;
+  const auto& wall_serial = ref.wall;
+  const auto& contacts_serial = ref.contacts;
 
   S s = falling_blocks();
   pdem::mpi::Communicator comm(MPI_COMM_WORLD);
@@ -131,9 +148,8 @@ TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bit
   long wrong_wall = 0, wrong_contacts = 0;
   for (int k = 0; k < steps; ++k) {
     s.step();
-    wrong_wall += same(s.wall_force(0), wall_serial[std::size_t(2 * k)]) ? 0 : 1;
-    wrong_wall += same(s.wall_force(1), wall_serial[std::size_t(2 * k + 1)]) ? 0 : 1;
-    wrong_contacts += s.num_contacts() == contacts_serial[std::size_t(k)] ? 0 : 1;
+    wrong_wall += ref.wrong_wall(s, k);
+    wrong_contacts += ref.wrong_contacts(s, k);
   }
   CAPTURE(rank);
   CAPTURE(size);
@@ -285,6 +301,85 @@ TEST_CASE("distributed energy account: every term is bitwise the serial run's th
   CHECK(e.bond_damage > 0.0);
   CHECK(e.contact_normal_damping > 0.0);
   CHECK(std::abs(e.residual()) < 0.05 * (e.stored_initial + std::abs(e.work_in())));
+}
+
+TEST_CASE("migration: nodes that change rank mid-run, while they touch, take their bonds, damage and contact "
+          "history along; the run stays bitwise the serial one") {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  CAPTURE(rank);
+  CAPTURE(size);
+  constexpr int steps = 500;
+  const Reference ref(steps);
+  const S& serial = ref.s;
+
+  S s = falling_blocks();
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  s.distribute(pdem::parallel::rcb_across_rows(s, size).owner, comm);
+  const std::size_t n = s.num_nodes();
+  // Touching contacts (pair rows and wall entries) of nodes whose rank
+  // differs between `a` and `b` (the state gathered, so every rank counts all).
+  auto touching_moved = [&](std::span<const int> a, const std::vector<int>& b) {
+    long c = 0;
+    for (std::size_t r = 0; r < s.num_contact_rows(); ++r) {
+      const std::size_t i = s.contact_row_key(r) % n;
+      if (a[i] != b[i]) s.visit_contact_row(r, [&](auto&&...) { ++c; });
+    }
+    return c;
+  };
+  // The lattice rows dealt to the ranks in turn: every row's neighbour
+  // rows are on other ranks, the worst halo there is.
+  auto stripes = [&] {
+    const auto rows = s.node_rows();
+    std::vector<int> o(n);
+    for (std::size_t g = 0; g + 1 < rows.size(); ++g)
+      for (auto i = rows[g]; i < rows[g + 1]; ++i) o[std::size_t(i)] = int(g % std::size_t(size));
+    return o;
+  };
+  pdem::parallel::Balancer balance({.max_imbalance = 1.0, .escape = 0.5 * h});
+  long wrong_wall = 0, wrong_contacts = 0, moved_nodes = 0, moved_touching = 0, cuts = 0, escaped = 0;
+  for (int k = 0; k < steps; ++k) {
+    if (k == 150 || k == 350) {  // after the impact: the blocks touch and fracture
+      const std::vector<int> to = stripes();
+      s.gather_state();
+      const std::vector<int> from(s.node_owner().begin(), s.node_owner().end());
+      moved_touching += touching_moved(from, to);
+      for (std::size_t i = 0; i < n; ++i) moved_nodes += from[i] != to[i] ? 1 : 0;
+      s.redistribute(to);
+    }
+    if (k == 250) {  // back to a bisection, at the current positions and live work
+      const std::vector<int> from(s.node_owner().begin(), s.node_owner().end());
+      const pdem::parallel::BalanceReport r = balance.rebalance(s);
+      moved_touching += touching_moved(s.node_owner(), from);
+      moved_nodes += r.nodes_moved;
+      if (rank == 0) MESSAGE("work imbalance: stripes " << r.imbalance << ", bisection " << r.imbalance_after);
+    }
+    if (k > 400 && k % 20 == 0) {  // the balancer's own decisions
+      const pdem::parallel::BalanceReport r = balance.check(s);
+      cuts += r.moved ? 1 : 0;
+      escaped += r.escaped;
+    }
+    s.step();
+    wrong_wall += ref.wrong_wall(s, k);
+    wrong_contacts += ref.wrong_contacts(s, k);
+  }
+  MESSAGE("on " << size << " ranks: " << moved_nodes << " node moves, " << moved_touching
+                << " touching contacts moved with their nodes; the balancer's checks cut " << cuts
+                << " times (escaped nodes seen " << escaped << ")");
+  const std::vector<int> owner(s.node_owner().begin(), s.node_owner().end());
+  CHECK(mismatches(s, serial, owner, rank) == 0);
+  CHECK(wrong_wall == 0);
+  CHECK(wrong_contacts == 0);
+  if (size > 1) {
+    CHECK(moved_nodes > 0);
+    CHECK(moved_touching > 0);  // pair and wall histories moved while in use
+  }
+  // A serial run has nothing to balance.
+  S one = falling_blocks();
+  CHECK_THROWS_AS(balance.check(one), pdem::InvalidArgument);
+  CHECK_THROWS_AS(one.redistribute(owner), pdem::InvalidArgument);
+  CHECK_THROWS_AS(pdem::parallel::Balancer({.max_imbalance = 0.9}), pdem::InvalidArgument);
 }
 
 #include "mpi_doctest_main.hpp"

@@ -55,6 +55,24 @@ struct RcbInput {
   std::span<const double> w;
 };
 
+/// Each node's live work in bonds: 1 + its intact bonds + `contact_weight`
+/// times its touching contacts of the last evaluation (pair rows it heads,
+/// wall entries). Current for the nodes this rank owns (and for all after
+/// Solver::gather_state()).
+template <class S>
+std::vector<double> live_work(const S& s, double contact_weight) {
+  const std::size_t n = s.num_nodes();
+  std::vector<double> w(n);
+  const auto& intact = s.intact_bonds();
+  for (std::size_t i = 0; i < n; ++i) w[i] = 1.0 + double(intact[i]);
+  if (contact_weight > 0.0)
+    for (std::size_t r = 0; r < s.num_contact_rows(); ++r) {
+      const std::size_t i = s.contact_row_key(r) % n;
+      s.visit_contact_row(r, [&](auto&&...) { w[i] += contact_weight; });
+    }
+  return w;
+}
+
 // Splits points idx (any order) into parts [p0, p0 + k).
 inline void rcb_split(const RcbInput& in, std::vector<std::size_t>& idx, std::size_t a, std::size_t b, int p0, int k,
                       Partition& out) {
@@ -168,6 +186,45 @@ Partition rcb_across_rows(const S& s, int parts) {
     w[i] = double(std::max<offset_t>(1, fam.offsets[i + 1] - fam.offsets[i]));
   }
   return rcb(x0, y, z, w, parts);
+}
+
+/// The bisection of a running distributed run (parallel::Balancer): the
+/// node groups of `s.node_rows()` (whole lattice rows, which a rank must
+/// keep whole; single nodes off the lattice), each at the mean of its
+/// nodes' current positions X + u and weighted by its live work: per node
+/// 1 + its intact bonds + `contact_weight` times its touching contacts
+/// (the pairs of which it is the first node, and its wall contacts).
+/// Every rank must hold the whole state (Solver::gather_state()) so that
+/// all cut alike. `owner` is per node; `weight`, `lo` and `hi` are the
+/// parts' work and the boxes of their groups' centroids.
+template <class S>
+Partition rcb_live(const S& s, int parts, double contact_weight) {
+  if (!(std::isfinite(contact_weight) && contact_weight >= 0.0))
+    throw InvalidArgument("parallel::rcb_live contact_weight", std::to_string(contact_weight), "must be finite and >= 0");
+  const std::size_t n = s.num_nodes();
+  const auto w = detail::live_work(s, contact_weight);
+  const auto rows = s.node_rows();
+  const std::size_t groups = rows.empty() ? n : rows.size() - 1;
+  std::vector<double> gx(groups, 0.0), gy(groups, 0.0), gz(groups, 0.0), gw(groups, 0.0);
+  const auto& st = s.state();
+  for (std::size_t g = 0; g < groups; ++g) {
+    const std::size_t a = rows.empty() ? g : std::size_t(rows[g]), b = rows.empty() ? g + 1 : std::size_t(rows[g + 1]);
+    for (std::size_t i = a; i < b; ++i) {
+      gx[g] += double(st.X.x[i]) + double(st.u.x[i]);
+      gy[g] += double(st.X.y[i]) + double(st.u.y[i]);
+      gz[g] += double(st.X.z[i]) + double(st.u.z[i]);
+      gw[g] += w[i];
+    }
+    const double k = double(b - a);
+    gx[g] /= k, gy[g] /= k, gz[g] /= k;
+  }
+  Partition p = rcb(gx, gy, gz, gw, parts);
+  if (rows.empty()) return p;
+  std::vector<int> owner(n);
+  for (std::size_t g = 0; g < groups; ++g)
+    for (index_t i = rows[g]; i < rows[g + 1]; ++i) owner[std::size_t(i)] = p.owner[g];
+  p.owner = std::move(owner);
+  return p;
 }
 
 }  // namespace pdem::parallel
