@@ -222,16 +222,9 @@ public:
   void distribute(std::span<const int> owner, parallel::Communicator& comm) {
     const int me = comm.rank(), P = comm.size();
     const std::size_t n = m_state.size();
-    if (owner.size() != n)
-      throw InvalidArgument("distribute owner", std::to_string(owner.size()) + " entries",
-                            "needs one rank per node (" + std::to_string(n) + ")");
+    parallel::detail::check_owner(owner, n, P, "distribute");
     std::vector<std::size_t> count(std::size_t(P), 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (owner[i] < 0 || owner[i] >= P)
-        throw InvalidArgument("distribute owner[" + std::to_string(i) + "]", std::to_string(owner[i]),
-                              "must be a rank in [0, " + std::to_string(P) + ")");
-      ++count[std::size_t(owner[i])];
-    }
+    for (std::size_t i = 0; i < n; ++i) ++count[std::size_t(owner[i])];
     for (int q = 0; q < P; ++q)
       if (count[std::size_t(q)] == 0)
         throw InvalidArgument("distribute ranks", std::to_string(P),

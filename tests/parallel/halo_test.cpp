@@ -96,7 +96,7 @@ TEST_CASE("halo: bad input is named") {
   const Lattice L(4, 3, 2, 1.5);
   std::vector<int> owner(L.x.size(), 0);
   CHECK_THROWS_WITH_AS(pdem::parallel::bond_halo(L.fam, std::span<const int>(owner).first(3), 1),
-                       doctest::Contains("one owner per node"), pdem::InvalidArgument);
+                       doctest::Contains("one rank per node"), pdem::InvalidArgument);
   owner[5] = 2;
   CHECK_THROWS_WITH_AS(pdem::parallel::bond_halo(L.fam, owner, 2), doctest::Contains("owner[5] = 2"),
                        pdem::InvalidArgument);

@@ -45,15 +45,15 @@ struct HaloPlan {
 
 namespace detail {
 
-inline void check_owner(std::span<const int> owner, std::size_t n, int parts) {
+inline void check_owner(std::span<const int> owner, std::size_t n, int parts, const std::string& who) {
   if (owner.size() != n)
-    throw InvalidArgument("parallel halo owner size", std::to_string(owner.size()),
-                          "needs one owner per node (" + std::to_string(n) + ")");
-  if (parts < 1) throw InvalidArgument("parallel halo parts", std::to_string(parts), "must be >= 1");
+    throw InvalidArgument(who + " owner", std::to_string(owner.size()) + " entries",
+                          "needs one rank per node (" + std::to_string(n) + ")");
+  if (parts < 1) throw InvalidArgument(who + " parts", std::to_string(parts), "must be >= 1");
   for (std::size_t i = 0; i < n; ++i)
     if (owner[i] < 0 || owner[i] >= parts)
-      throw InvalidArgument("parallel halo owner[" + std::to_string(i) + "]", std::to_string(owner[i]),
-                            "must lie in [0, " + std::to_string(parts) + ")");
+      throw InvalidArgument(who + " owner[" + std::to_string(i) + "]", std::to_string(owner[i]),
+                            "must be a rank in [0, " + std::to_string(parts) + ")");
 }
 
 // Sends from ghosts: send[r][q] lists q's ghosts that r owns (ascending,
@@ -70,7 +70,7 @@ inline void fill_send(HaloPlan& h, std::span<const int> owner, int parts) {
 /// parts own (every node a full family row of its own nodes reads).
 inline HaloPlan bond_halo(const Families& fam, std::span<const int> owner, int parts) {
   const std::size_t n = fam.num_nodes();
-  detail::check_owner(owner, n, parts);
+  detail::check_owner(owner, n, parts, "parallel::bond_halo");
   HaloPlan h;
   h.ghosts.assign(std::size_t(parts), {});
   // Every bond across a part boundary names a ghost of the row's part;
@@ -96,7 +96,7 @@ inline HaloPlan contact_halo(std::span<const double> x, std::span<const double> 
                              const Partition& part, double reach) {
   const std::size_t n = x.size();
   const int parts = part.parts();
-  detail::check_owner(part.owner, n, parts);
+  detail::check_owner(part.owner, n, parts, "parallel::contact_halo");
   if (y.size() != n || z.size() != n)
     throw InvalidArgument("parallel::contact_halo sizes", std::to_string(y.size()) + ", " + std::to_string(z.size()),
                           "x, y and z need one entry per node (" + std::to_string(n) + ")");
