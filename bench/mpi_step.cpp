@@ -14,11 +14,13 @@
 // line (rank 0):
 //
 //   pdem_mpi_step: ranks=R threads=T contact=0|1 nodes=N bonds=B steps=S s_per_step=...
-//     comm_s_per_step=... bytes_per_step_per_rank=... rows_evaluated=... imbalance=...
+//     comm_s_per_step=... p2p_s_per_step=... bytes_per_step_per_rank=... rows_evaluated=... imbalance=...
 //     rebalance_s=... rebalance_moved=...
 //
 // s_per_step is the slowest rank's wall time per step; comm_s_per_step the
-// slowest rank's time in the exchanges and collectives (waiting included);
+// slowest rank's time in the exchanges and collectives (waiting included),
+// p2p_s_per_step the part of it in the point-to-point exchanges of
+// distribute() (--contact: the bond and contact ghosts);
 // bytes_per_step_per_rank the mean bytes a rank sends per step (point to
 // point; --contact adds one allgather and one allreduce a step);
 // rebalance_s the slowest rank's time for one parallel::Balancer::rebalance
@@ -105,14 +107,15 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
   };
   s.step_with(refresh);  // first evaluation outside the timing
   comm_s = 0.0;
-  const double comm0 = comm.seconds();
+  const double comm0 = comm.seconds(), p2p0 = comm.exchange_seconds();
   const std::size_t bytes0 = ex.bytes_sent() + comm.bytes_sent();
   MPI_Barrier(MPI_COMM_WORLD);
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) s.step_with(refresh);
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   comm_s += comm.seconds() - comm0;
-  double sec_max = 0.0, comm_max = 0.0, bytes_sum = 0.0;
+  const double p2p_s = comm.exchange_seconds() - p2p0;
+  double sec_max = 0.0, comm_max = 0.0, p2p_max = 0.0, bytes_sum = 0.0;
   const double bytes = double(ex.bytes_sent() + comm.bytes_sent() - bytes0);
   long rows_sum = 0;
   // One migration (distributed contact runs): the whole state gathered,
@@ -128,14 +131,15 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
   MPI_Reduce(&rebalance_s, &rebalance_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   MPI_Reduce(&sec, &sec_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   MPI_Reduce(&comm_s, &comm_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+  MPI_Reduce(&p2p_s, &p2p_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
   MPI_Reduce(&bytes, &bytes_sum, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
   MPI_Reduce(&rows_mine, &rows_sum, 1, MPI_LONG, MPI_SUM, 0, MPI_COMM_WORLD);
   if (rank == 0)
     std::printf(
         "pdem_mpi_step: ranks=%d threads=%d contact=%d nodes=%zu bonds=%zu steps=%d s_per_step=%.6f "
-        "comm_s_per_step=%.6f bytes_per_step_per_rank=%.0f rows_evaluated=%.4f imbalance=%.4f "
-        "rebalance_s=%.4f rebalance_moved=%lld\n",
-        size, threads, contact ? 1 : 0, n, s.num_bonds(), steps, sec_max / steps, comm_max / steps,
+        "comm_s_per_step=%.6f p2p_s_per_step=%.6f bytes_per_step_per_rank=%.0f rows_evaluated=%.4f "
+        "imbalance=%.4f rebalance_s=%.4f rebalance_moved=%lld\n",
+        size, threads, contact ? 1 : 0, n, s.num_bonds(), steps, sec_max / steps, comm_max / steps, p2p_max / steps,
         bytes_sum / steps / size, double(rows_sum) / double(rows), part.imbalance(), rebalance_max, moved);
 }
 

@@ -255,6 +255,17 @@ public:
       m_dist.send[std::size_t(q)] = plan.send[std::size_t(me)][std::size_t(q)];
       m_dist.recv[std::size_t(q)] = plan.send[std::size_t(q)][std::size_t(me)];
     }
+    // The rows that read a ghost wait for the exchange; the others not.
+    if (!m_row_active.empty())
+      for (std::size_t r = 0; r < m_runs.num_rows(); ++r) {
+        if (!m_row_active[r]) continue;
+        for (index_t i = m_runs.row_begin[r]; i < m_runs.row_begin[r + 1] && m_row_active[r] != row_boundary; ++i)
+          for (index_t j : m_fam.row(std::size_t(i)))
+            if (owner[std::size_t(j)] != me) {
+              m_row_active[r] = row_boundary;
+              break;
+            }
+      }
     if constexpr (Contact::enabled) {
       const history_type* hist = m_hist.data();
       m_contact.distribute(owner, comm, m_fam, m_intact,
@@ -362,11 +373,23 @@ public:
   /// (bond forces, then contact). Called by step(); public for tests.
   void compute_forces() {
     m_forces_stale = false;
-    if (m_dist.comm) exchange_bond_ghosts();
-    if (m_cfg.partial_volume) {
-      if (m_cfg.surface_correction) bond_forces<true, true>(); else bond_forces<true, false>();
+    if (m_dist.comm) {
+      // The ghosts' displacements travel while the rows that read none
+      // are evaluated (in a few chunks, letting the messages advance in
+      // between); the rows that read a ghost follow. Each row is its own
+      // sum, so the split changes no bit.
+      start_bond_ghosts();
+      if (m_lattice) {
+        const std::size_t nrows = m_runs.num_rows(), chunks = 4;
+        for (std::size_t c = 0; c < chunks; ++c) {
+          bond_stage(row_interior, c * nrows / chunks, (c + 1) * nrows / chunks);
+          m_dist.comm->progress();
+        }
+      }
+      finish_bond_ghosts();
+      bond_stage(row_boundary, 0, m_runs.num_rows());
     } else {
-      if (m_cfg.surface_correction) bond_forces<false, true>(); else bond_forces<false, false>();
+      bond_stage(row_any, 0, m_runs.num_rows());
     }
     // Contact stage: compiled out for NoContact.
     // It runs after the bond loop, so intact_bonds() is current.
@@ -1108,9 +1131,21 @@ private:
 
   // The hot loop: force on node i = V_i sum_j f(s_ij) M_ij V_j (paper eq. 1).
   template <bool PV, bool SC>
-  void bond_forces() {
-    if (m_lattice) bond_forces_lattice<PV, SC>();
+  void bond_forces(std::uint8_t pass, std::size_t r0, std::size_t r1) {
+    if (m_lattice) bond_forces_lattice<PV, SC>(pass, r0, r1);
     else bond_forces_general<PV, SC>();
+  }
+  // The bond loop over the lattice rows [r0, r1) of `pass` (row_any: every
+  // row that is read; the other passes: m_row_active's kinds), or over
+  // every node off the lattice.
+  void bond_stage(std::uint8_t pass, std::size_t r0, std::size_t r1) {
+    if (m_cfg.partial_volume) {
+      if (m_cfg.surface_correction) bond_forces<true, true>(pass, r0, r1);
+      else bond_forces<true, false>(pass, r0, r1);
+    } else {
+      if (m_cfg.surface_correction) bond_forces<false, true>(pass, r0, r1);
+      else bond_forces<false, false>(pass, r0, r1);
+    }
   }
 
   // Lattice bond loop over bond runs (detail/bond_runs.hpp): one row of the
@@ -1127,10 +1162,9 @@ private:
   // Vector square roots need -fno-math-errno with GCC and Clang (pdem never
   // reads errno). docs/performance.md has the figures.
   template <bool PV, bool SC>
-  void bond_forces_lattice() {
+  void bond_forces_lattice(std::uint8_t pass, std::size_t r0, std::size_t r1) {
     if (m_slots_stale) gather_slot_history();
     const detail::BondRuns& R = m_runs;
-    const std::size_t nrows = R.num_rows();
     const index_t* __restrict rbeg = R.row_begin.data();
     const std::uint32_t* __restrict rrun = R.row_run.data();
     const detail::BondRuns::Run* __restrict runs = R.runs.data();
@@ -1158,8 +1192,9 @@ private:
     const std::uint8_t* active = m_row_active.empty() ? nullptr : m_row_active.data();
     constexpr int M = detail::BondRuns::max_row;
 #pragma omp parallel for if (m_state.size() > detail::omp_min_bond_nodes) schedule(static)
-    for (std::size_t r = 0; r < nrows; ++r) {
-      if (active && !active[r]) continue;  // a row no one reads (set_owned_nodes)
+    for (std::size_t r = r0; r < r1; ++r) {
+      // A row no one reads (set_owned_nodes), or one of another pass.
+      if (active && (pass == row_any ? !active[r] : active[r] != pass)) continue;
       const std::size_t i0 = std::size_t(rbeg[r]);
       const int L = int(rbeg[r + 1] - rbeg[r]);
       const Law law = laws[body[i0]];
@@ -1399,7 +1434,10 @@ private:
   // that this rank's bond rows read from other ranks' nodes.
   // (With the energy account, their velocities too: its breakage terms
   // read both ends' velocities.)
-  void exchange_bond_ghosts() {
+  // The bond ghosts' displacements (and velocities, for the energy
+  // account) from their owners: start_bond_ghosts packs and posts the
+  // messages, finish_bond_ghosts waits and unpacks.
+  void start_bond_ghosts() {
     DistBonds& d = m_dist;
     const std::size_t P = d.send.size(), W = m_cfg.energy_account ? 6 : 3;
     for (std::size_t q = 0; q < P; ++q) {
@@ -1410,7 +1448,12 @@ private:
         for (std::size_t f = 0; f < W; ++f) b[c++] = double((f < 3 ? m_state.u : m_state.v)[int(f % 3)][std::size_t(g)]);
       d.rbuf[q].resize(W * d.recv[q].size());
     }
-    d.comm->exchange(d.sbuf, d.rbuf);
+    d.comm->start_exchange(d.sbuf, d.rbuf);
+  }
+  void finish_bond_ghosts() {
+    DistBonds& d = m_dist;
+    d.comm->finish_exchange();
+    const std::size_t P = d.send.size(), W = m_cfg.energy_account ? 6 : 3;
     for (std::size_t q = 0; q < P; ++q) {
       std::size_t c = 0;
       for (index_t g : d.recv[q])
@@ -1465,7 +1508,10 @@ private:
   // the history may have been changed from outside (bond_history(), a load).
   std::vector<std::uint8_t> m_dead_row;
   std::vector<std::uint8_t> m_owned;       // set_owned_nodes(): evaluated nodes (empty: all)
-  std::vector<std::uint8_t> m_row_active;  // per run-table row: holds an owned node
+  // Per run-table row: 0 no owned node (not evaluated here), else
+  // row_interior (reads no ghost) or row_boundary (reads one: distribute).
+  std::vector<std::uint8_t> m_row_active;
+  static constexpr std::uint8_t row_any = 0, row_interior = 1, row_boundary = 2;
   // distribute(): the transport and the bond ghosts' lists per rank.
   struct DistBonds {
     parallel::Communicator* comm = nullptr;

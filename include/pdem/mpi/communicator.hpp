@@ -42,6 +42,9 @@ public:
   /// Wall time spent inside this object's calls so far [s] (waiting for
   /// the other ranks included).
   double seconds() const noexcept { return m_seconds; }
+  /// The part of seconds() spent in the point-to-point exchanges
+  /// (start_exchange, progress, finish_exchange) [s].
+  double exchange_seconds() const noexcept { return m_p2p; }
 
   void allgather(std::span<const double> mine, std::vector<double>& all, std::vector<int>& counts) override {
     const Timer t(m_seconds);
@@ -65,8 +68,14 @@ public:
   }
 
   void exchange(std::span<const std::vector<double>> send, std::span<std::vector<double>> recv) override {
-    const Timer t(m_seconds);
-    m_req.clear();
+    start_exchange(send, recv);
+    finish_exchange();
+  }
+  void start_exchange(std::span<const std::vector<double>> send, std::span<std::vector<double>> recv) override {
+    const Timer t(m_seconds), t2(m_p2p);
+    if (!m_req.empty())
+      throw InvalidArgument("mpi::Communicator::start_exchange", std::to_string(m_req.size()) + " messages pending",
+                            "finish the previous exchange first");
     for (std::size_t q = 0; q < recv.size(); ++q) {
       if (int(q) == m_rank || recv[q].empty()) continue;
       m_req.emplace_back();
@@ -80,7 +89,17 @@ public:
             "MPI_Isend");
       m_bytes += send[q].size() * sizeof(double);
     }
+  }
+  void progress() override {
+    if (m_req.empty()) return;
+    const Timer t(m_seconds), t2(m_p2p);
+    int done = 0;
+    check(MPI_Testall(int(m_req.size()), m_req.data(), &done, MPI_STATUSES_IGNORE), "MPI_Testall");
+  }
+  void finish_exchange() override {
+    const Timer t(m_seconds), t2(m_p2p);
     check(MPI_Waitall(int(m_req.size()), m_req.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
+    m_req.clear();
   }
 
 private:
@@ -98,7 +117,7 @@ private:
   int m_rank = 0, m_size = 1;
   std::vector<int> m_displ;
   std::vector<MPI_Request> m_req;
-  double m_seconds = 0.0;
+  double m_seconds = 0.0, m_p2p = 0.0;
 };
 
 }  // namespace pdem::mpi

@@ -40,6 +40,16 @@ public:
   /// buffer: no message). Both sides must agree on the sizes. Collective
   /// over the ranks that exchange.
   virtual void exchange(std::span<const std::vector<double>> send, std::span<std::vector<double>> recv) = 0;
+  /// exchange() in two halves, to overlap it with work: start_exchange
+  /// posts the messages (neither buffer may be touched until
+  /// finish_exchange() returns), progress() lets them advance (call it now
+  /// and then in between), finish_exchange() waits for them. The default
+  /// does the whole exchange in start_exchange.
+  virtual void start_exchange(std::span<const std::vector<double>> send, std::span<std::vector<double>> recv) {
+    exchange(send, recv);
+  }
+  virtual void progress() {}
+  virtual void finish_exchange() {}
   /// Bytes this rank has sent through exchange() so far.
   std::size_t bytes_sent() const noexcept { return m_bytes; }
 
