@@ -60,6 +60,7 @@ struct RunOptions {
                                 ///< rebuilds after fracture (stack N = 16: 61 s CPU vs 71 s at 0.5), same results
   std::string contact_updates = "rows";  ///< ContactConfig::row_updates: "rows" (true) or "full" (false)
   std::string out;              ///< output directory
+  int rebalance_every = 1000;   ///< under mpirun: steps between load-balance checks (0: never); a cost knob
   MaterialOptions mat;
   bool dt_given = false, dt_safety_given = false;
 };
@@ -97,6 +98,10 @@ inline void add_common_options(Cli& cli, RunOptions& o, const std::string& rate_
              "how the contact lists follow a few fast nodes: rows = re-list only their rows, full = rebuild every "
              "list (a cost knob: results are bitwise the same)",
              {"rows", "full"});
+  cli.integer("rebalance-every", o.rebalance_every,
+              "under mpirun: check the ranks' load every N steps and move the run to a new cut when it drifted or "
+              "fragments flew into other ranks' regions (0: never; a cost knob: results are bitwise the same)",
+              [](int n) { return n >= 0; }, "must be >= 0");
   cli.choice("out", o.out, "output directory (created if missing)", {});
   cli.number("E", o.mat.E, "Young's modulus [Pa]", positive, "must be > 0");
   cli.number("sigma-u", o.mat.sigma_u, "tensile strength of the bond law [Pa] (s1 = sigma_u / E)", positive,
@@ -196,6 +201,7 @@ Json parameters_json(const RunOptions& o, const Law& law, double h, double dt, d
   p["precision"] = o.precision;
   p["threads"] = threads;
   p["ranks"] = ranks().size();  // MPI ranks (mpirun -np; 1 without)
+  p["rebalance_every"] = o.rebalance_every;
   p["contact_skin"] = o.skin;
   p["contact_updates"] = o.contact_updates;
   p["E_Pa"] = o.mat.E;
@@ -266,6 +272,7 @@ Json run_summary(const std::string& scene, const std::string& status, int argc, 
   j["steps"] = s.step_count();
   j["steps_planned"] = steps_planned;
   j["contact_rebuilds"] = s.contact_rebuilds();  // of this process (a resumed run counts from the resume)
+  j["rebalance_cuts"] = ranks().rebalance_cuts();  // of this process, under mpirun (0 serially)
   const RebuildCauses c = s.contact_rebuild_causes();
   j["contact_rebuild_causes"] = Json{{"requested", c.requested}, {"wall", c.wall}, {"new_candidate", c.new_candidate},
                                      {"moved", c.moved}, {"of_which_row_updates", c.row_updates}};

@@ -31,6 +31,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -109,6 +110,20 @@ public:
 #endif
   }
 
+  /// Under mpirun, at every `every`-th step (0: never): a
+  /// parallel::Balancer check, which cuts the run anew (migration) when
+  /// the ranks' live work drifted apart (the heaviest above 1.2 times the
+  /// mean) or nodes flew more than `escape` [m] outside their rank's box.
+  /// Collective; a no-op on one rank; the results do not change.
+  template <class S>
+  void balance(S& s, long long step, long long every, double escape) {
+    if (!distributed() || every <= 0 || step % every != 0) return;
+    if (!m_balancer) m_balancer.emplace(parallel::BalanceOptions{.escape = escape});
+    if (m_balancer->check(s).moved) ++m_cuts;
+  }
+  /// Cuts balance() made in this process.
+  long long rebalance_cuts() const noexcept { return m_cuts; }
+
   /// Before the driver reads the state: every rank gets the whole state
   /// (`histories`: the bond and contact histories too, for VTU stress and
   /// bond-damage sections). Collective; a no-op on one rank.
@@ -141,6 +156,8 @@ private:
   }
   int m_rank = 0, m_size = 1;
   bool m_mpi = false;
+  std::optional<parallel::Balancer> m_balancer;
+  long long m_cuts = 0;
   std::filesystem::path m_scratch;
 #ifdef PDEM_EXAMPLES_MPI
   std::unique_ptr<mpi::Communicator> m_comm;

@@ -108,6 +108,7 @@ inline OptionValues common_option_values(const RunOptions& o) {
   v.insert(v.end(), {{"rate", format_number(o.rate)},
                      {"precision", o.precision},
                      {"threads", std::to_string(o.threads)},
+                     {"rebalance-every", std::to_string(o.rebalance_every)},
                      {"contact-skin", format_number(o.skin)},
                      {"contact-updates", o.contact_updates},
                      {"E", format_number(o.mat.E)},
@@ -159,7 +160,7 @@ inline void resume_options(Cli& cli, const std::string& program, RestartOptions&
   auto is_given = [&](const std::string& n) { return std::find(given.begin(), given.end(), n) != given.end(); };
   auto changeable = [](const std::string& n) {
     return n == "threads" || n == "checkpoint-every" || n == "checkpoint-minutes" || n == "stop-after-steps" ||
-           n == "resume";
+           n == "resume" || n == "rebalance-every";
   };
   OptionValues stored;
   for (const auto& [k, v] : rec.entries())

@@ -16,8 +16,10 @@
 set -euo pipefail
 what=$1 work=$2 dc=$3 stack=$4
 shift 4
-dc_args=(--resolution 12 --strain-max 0.03 --threads 1)
-stack_args=(--resolution 12 --travel 0.006 --threads 1)
+# --rebalance-every 100: the ranks check their balance often (serially a
+# no-op), so that the stack's fragments move the cut; the files stay the same.
+dc_args=(--resolution 12 --strain-max 0.03 --threads 1 --rebalance-every 100)
+stack_args=(--resolution 12 --travel 0.006 --threads 1 --rebalance-every 100)
 
 if [[ $what == serial ]]; then
   rm -rf "$work"
@@ -47,7 +49,7 @@ same() {  # same NAME SERIAL_DIR DIST_DIR RANKS
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 skip = {"wall_time_s", "setup_time_s", "cpu_time_s", "command", "ranks", "phase_costs", "contact_rebuilds",
-        "contact_rebuild_causes"}
+        "contact_rebuild_causes", "rebalance_cuts"}
 bad = []
 def walk(x, y, path):
     if isinstance(x, dict) and isinstance(y, dict):
@@ -70,7 +72,8 @@ if bad:
           file=sys.stderr)
     sys.exit(1)
 PY
-  echo "drivers_vs_serial: ok: $name on $ranks ranks: $n files and summary.json as the serial run's"
+  echo "drivers_vs_serial: ok: $name on $ranks ranks: $n files and summary.json as the serial run's" \
+    "($(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["rebalance_cuts"])' "$b/summary.json") cuts)"
 }
 
 rm -rf "$work/np${np}_dc" "$work/np${np}_stack"
