@@ -24,11 +24,13 @@
 #include <mpi.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -105,6 +107,32 @@ std::vector<char> bytes_of(const std::filesystem::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// This rank and the number of ranks of MPI_COMM_WORLD.
+std::pair<int, int> world() {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  return {rank, size};
+}
+
+// A scratch directory every rank of the job shares: made by rank 0 when
+// all ranks have reached it, removed by rank 0 once all are done with it.
+struct SharedDir {
+  std::filesystem::path path;
+  SharedDir(const std::string& name, int rank, int size)
+      : path(std::filesystem::temp_directory_path() /
+             (name + "_" + std::to_string(getppid()) + "_np" + std::to_string(size))),
+        m_rank(rank) {
+    if (rank == 0) std::filesystem::create_directories(path);
+    MPI_Barrier(MPI_COMM_WORLD);
+  }
+  ~SharedDir() {
+    MPI_Barrier(MPI_COMM_WORLD);
+    if (m_rank == 0) std::filesystem::remove_all(path);
+  }
+  int m_rank;
+};
+
 // The serial run, step by step: both wall forces and the contact count
 // after each step, to hold a distributed run's steps against.
 struct Reference {
@@ -131,9 +159,7 @@ struct Reference {
 
 TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bitwise the serial run's through "
           "impact fracture") {
-  int rank = 0, size = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const auto [rank, size] = world();
   constexpr int steps = 500;
 
   const Reference ref(steps);
@@ -206,16 +232,12 @@ TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bit
 
 TEST_CASE("distributed restart: the checkpoint written on P ranks is the serial run's, and resumes on P - 1 ranks "
           "and serially bitwise as the uninterrupted run") {
-  int rank = 0, size = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const auto [rank, size] = world();
   CAPTURE(rank);
   CAPTURE(size);
   constexpr int k1 = 250, k2 = 500;  // the checkpoint at k1: after the impact, while the blocks fracture
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("pdem_distributed_restart_" + std::to_string(getppid()) + "_np" + std::to_string(size));
-  if (rank == 0) std::filesystem::create_directories(dir);
-  MPI_Barrier(MPI_COMM_WORLD);
+  const SharedDir scratch("pdem_distributed_restart", rank, size);
+  const auto& dir = scratch.path;
 
   S serial = falling_blocks();
   serial.run(k1);
@@ -259,14 +281,10 @@ TEST_CASE("distributed restart: the checkpoint written on P ranks is the serial 
   CHECK(same(r.wall_force(1), serial.wall_force(1)));
   CHECK(r.num_contacts() == serial.num_contacts());
   MPI_Comm_free(&sub);
-  MPI_Barrier(MPI_COMM_WORLD);
-  if (rank == 0) std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("distributed energy account: every term is bitwise the serial run's through impact fracture") {
-  int rank = 0, size = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const auto [rank, size] = world();
   CAPTURE(rank);
   CAPTURE(size);
   constexpr int steps = 500, every = 50;
@@ -305,9 +323,7 @@ TEST_CASE("distributed energy account: every term is bitwise the serial run's th
 
 TEST_CASE("migration: nodes that change rank mid-run, while they touch, take their bonds, damage and contact "
           "history along; the run stays bitwise the serial one") {
-  int rank = 0, size = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const auto [rank, size] = world();
   CAPTURE(rank);
   CAPTURE(size);
   constexpr int steps = 500;
@@ -380,6 +396,50 @@ TEST_CASE("migration: nodes that change rank mid-run, while they touch, take the
   CHECK_THROWS_AS(balance.check(one), pdem::InvalidArgument);
   CHECK_THROWS_AS(one.redistribute(owner), pdem::InvalidArgument);
   CHECK_THROWS_AS(pdem::parallel::Balancer({.max_imbalance = 0.9}), pdem::InvalidArgument);
+}
+
+TEST_CASE("VTU pieces: each rank writes its own nodes, bitwise the serial run's VTU of those nodes, and rank 0 "
+          "the .pvtu that joins them") {
+  const auto [rank, size] = world();
+  CAPTURE(rank);
+  CAPTURE(size);
+  constexpr int steps = 300;  // after the impact: damage, contacts, stress at the rank boundaries
+  const SharedDir scratch("pdem_vtu_pieces", rank, size);
+  const auto& dir = scratch.path;
+  const Reference ref(steps);
+  S s = falling_blocks();
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  s.distribute(pdem::parallel::rcb_across_rows(s, size).owner, comm);
+  s.run(steps);
+  pdem::io::Recorder<S> rec(s, dir, "blocks", false, pdem::io::VtuLayout::pieces);
+  rec.record();
+  const auto written = rec.snapshot();
+  // The serial run's VTU of this rank's nodes, in their order.
+  std::vector<pdem::index_t> mine;
+  for (std::size_t i = 0; i < s.num_nodes(); ++i)
+    if (s.node_owner()[i] == rank) mine.push_back(pdem::index_t(i));
+  pdem::io::Recorder<S> oracle(ref.s, dir / ("serial_" + std::to_string(rank)), "serial");
+  const auto want = dir / ("serial_" + std::to_string(rank)) / "piece.vtu";
+  oracle.write_nodes(want, &mine);
+  char stem[64];
+  std::snprintf(stem, sizeof stem, "blocks_%09d", steps);
+  const auto piece = dir / (std::string(stem) + "_" + std::to_string(rank) + ".vtu");
+  CHECK(std::filesystem::exists(piece));
+  CHECK(bytes_of(piece) == bytes_of(want));
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (rank == 0) {
+    CHECK(written == dir / (std::string(stem) + ".pvtu"));
+    const std::vector<char> b = bytes_of(written);
+    const std::string index(b.begin(), b.end());
+    for (int q = 0; q < size; ++q)
+      CHECK(index.find("<Piece Source=\"" + std::string(stem) + "_" + std::to_string(q) + ".vtu\"/>") !=
+            std::string::npos);
+    for (const char* f : {"damage", "displacement", "velocity", "stress", "gid", "contact_force", "radius"})
+      CHECK(index.find("Name=\"" + std::string(f) + "\"") != std::string::npos);
+    const std::vector<char> p = bytes_of(dir / "blocks.pvd");
+    CHECK(std::string(p.begin(), p.end()).find(std::string(stem) + ".pvtu") != std::string::npos);
+    CHECK(std::filesystem::exists(dir / "blocks.csv"));  // written by rank 0 alone
+  }
 }
 
 #include "mpi_doctest_main.hpp"

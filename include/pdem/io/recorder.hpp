@@ -7,11 +7,16 @@
 #include <pdem/io/csv.hpp>
 #include <pdem/io/pvd.hpp>
 #include <pdem/io/vtu.hpp>
+#include <pdem/parallel/communicator.hpp>
+#include <pdem/types.hpp>
 
+#include <array>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -34,24 +39,38 @@ namespace pdem::io {
 /// for (...) { solver.run(100); rec.record(); }
 /// rec.snapshot();
 /// @endcode
+/// How a distributed run's snapshots are written (Recorder).
+enum class VtuLayout {
+  whole,   ///< one VTU of every node, on every rank (after Solver::gather_state)
+  pieces,  ///< one VTU piece per rank (its own nodes) and a .pvtu from rank 0
+};
+
 template <class S>
 class Recorder {
 public:
   /// Opens (or with `append`, continues) the series in `dir`, creating it.
-  /// Throws pdem::IoError naming the directory when it cannot be
-  /// created or written.
-  Recorder(const S& solver, std::filesystem::path dir, std::string name = "pdem", bool append = false)
-      : m_solver(solver), m_dir(std::move(dir)), m_name(std::move(name)), m_append(append) {
+  /// With `layout` VtuLayout::pieces, in a distributed run
+  /// (Solver::distribute), every rank's Recorder on the same `dir` writes
+  /// its own nodes as one piece of each snapshot and rank 0 alone the
+  /// `.pvtu`, the PVD and the CSV (snapshot()). Throws pdem::IoError
+  /// naming the directory when it cannot be created or written.
+  Recorder(const S& solver, std::filesystem::path dir, std::string name = "pdem", bool append = false,
+           VtuLayout layout = VtuLayout::whole)
+      : m_solver(solver), m_dir(std::move(dir)), m_name(std::move(name)), m_append(append),
+        m_pieces(layout == VtuLayout::pieces) {
     std::error_code ec;
     std::filesystem::create_directories(m_dir, ec);
     if (ec) throw IoError(m_dir, "pdem: cannot create output directory '" + m_dir.string() + "': " + ec.message());
-    const auto probe = m_dir / (".pdem_write_test_" + m_name);
+    const auto* comm = m_pieces ? solver.communicator() : nullptr;
+    const auto probe =
+        m_dir / (".pdem_write_test_" + m_name + (comm ? "_" + std::to_string(comm->rank()) : std::string()));
     if (std::FILE* f = std::fopen(probe.string().c_str(), "w")) {
       std::fclose(f);
       std::filesystem::remove(probe, ec);
     } else {
       throw IoError(m_dir, "pdem: output directory '" + m_dir.string() + "' is not writable");
     }
+    if (!writes_series()) return;  // another rank of a pieces run: its pieces alone
     // On resume, rows and frames written after the checkpoint belong to a
     // future that is about to be recomputed: drop them.
     if (append && std::filesystem::exists(m_dir / (m_name + ".csv")))
@@ -71,60 +90,113 @@ public:
 
   /// Appends one row of the time series (and flushes it).
   void record() {
+    // Every rank evaluates the row: diagnostics() and a column may be
+    // collective sums in a distributed run.
+    const auto d = m_solver.diagnostics();
+    std::vector<double> row = {double(d.step), d.time, d.kinetic, d.elastic, double(d.broken_bonds),
+                               d.bonds > 0 ? double(d.broken_bonds) / double(d.bonds) : 0.0};
+    for (auto& v : m_values) row.push_back(v());
+    if (!writes_series()) return;  // another rank of a pieces run: rank 0 writes the series
     if (!m_csv) {
       std::vector<std::string> cols = {"step", "time", "kinetic", "elastic", "broken_bonds", "broken_fraction"};
       cols.insert(cols.end(), m_columns.begin(), m_columns.end());
       m_csv.emplace(m_dir / (m_name + ".csv"), cols, m_append ? CsvSeries::Mode::append : CsvSeries::Mode::truncate);
     }
-    const auto d = m_solver.diagnostics();
-    std::vector<double> row = {double(d.step), d.time, d.kinetic, d.elastic, double(d.broken_bonds),
-                               d.bonds > 0 ? double(d.broken_bonds) / double(d.bonds) : 0.0};
-    for (auto& v : m_values) row.push_back(v());
     m_csv->row(std::span<const double>(row));
   }
 
   /// Writes a VTU snapshot of the current state and adds it to the PVD
   /// series. `tag` replaces the step number in the file name when given.
-  /// @return the path written
+  /// With VtuLayout::pieces in a distributed run, each rank writes its
+  /// own nodes as `<stem>_<rank>.vtu` and rank 0 the `<stem>.pvtu` that
+  /// joins them (and the PVD entry): collective, and no gather. The
+  /// pieces' fields are current without one: the bond ghosts the stress
+  /// reads are refreshed by each step. (VtuLayout::whole writes this
+  /// rank's copy of every node: call Solver::gather_state first.)
+  /// @return the path written (the .pvtu on rank 0, the piece elsewhere)
   std::filesystem::path snapshot(const std::string& tag = {}) {
+    char num[32];
+    std::snprintf(num, sizeof num, "%09lld", (long long)m_solver.step_count());
+    const std::string stem = m_name + "_" + (tag.empty() ? std::string(num) : tag);
+    parallel::Communicator* comm = m_pieces ? m_solver.communicator() : nullptr;
+    if (!comm) {
+      const auto file = m_dir / (stem + ".vtu");
+      write_nodes(file, nullptr);
+      m_pvd->add(m_solver.time(), file);
+      return file;
+    }
+    const int me = comm->rank();
+    std::vector<index_t> mine;
+    const auto owner = m_solver.node_owner();
+    for (std::size_t i = 0; i < owner.size(); ++i)
+      if (owner[i] == me) mine.push_back(index_t(i));
+    std::vector<std::filesystem::path> pieces;
+    for (int q = 0; q < comm->size(); ++q) pieces.push_back(m_dir / (stem + "_" + std::to_string(q) + ".vtu"));
+    const auto& frame = write_nodes(pieces[std::size_t(me)], &mine);
+    if (me != 0) return pieces[std::size_t(me)];
+    const auto index = m_dir / (stem + ".pvtu");
+    write_pvtu(index, frame, pieces);
+    m_pvd->add(m_solver.time(), index);
+    return index;
+  }
+
+  /// The VTU of the nodes `nodes` (all when null) of the current state,
+  /// in their order: what snapshot() writes, and the file a rank's piece
+  /// equals in the serial run (tests/mpi/distributed_contact_mpi_test.cpp).
+  const PointData<typename S::scalar_type>& write_nodes(const std::filesystem::path& file,
+                                                        const std::vector<index_t>* nodes) {
     using T = typename S::scalar_type;
     const auto& st = m_solver.state();
-    const std::size_t n = st.size();
-    std::vector<T> px(n), py(n), pz(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      px[i] = st.X.x[i] + st.u.x[i];
-      py[i] = st.X.y[i] + st.u.y[i];
-      pz[i] = st.X.z[i] + st.u.z[i];
+    const std::size_t n = nodes ? nodes->size() : st.size();
+    auto at = [&](std::size_t k) { return nodes ? std::size_t((*nodes)[k]) : k; };
+    auto pick = [&](const auto& a) {
+      std::vector<std::remove_cvref_t<decltype(a[0])>> v(n);
+      for (std::size_t k = 0; k < n; ++k) v[k] = a[at(k)];
+      return v;
+    };
+    Frame& f = m_frame;
+    f = Frame{};
+    f.px.resize(n), f.py.resize(n), f.pz.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = at(k);
+      f.px[k] = st.X.x[i] + st.u.x[i];
+      f.py[k] = st.X.y[i] + st.u.y[i];
+      f.pz[k] = st.X.z[i] + st.u.z[i];
     }
-    const std::vector<T> phi = m_solver.damage();
+    f.phi = pick(m_solver.damage());
+    for (int c = 0; c < 3; ++c) {
+      f.u[std::size_t(c)] = pick(st.u[c]);
+      f.v[std::size_t(c)] = pick(st.v[c]);
+    }
     const auto sig = m_solver.stress();
-    std::vector<std::int32_t> body(st.body.begin(), st.body.end());
-    std::vector<std::int32_t> gid(n);
-    for (std::size_t i = 0; i < n; ++i) gid[i] = std::int32_t(st.gid[i]);
-    PointData<T> frame;
-    frame.set_points(px, py, pz)
-        .add_scalar("damage", phi)
-        .add_vector("displacement", st.u.x, st.u.y, st.u.z)
-        .add_vector("velocity", st.v.x, st.v.y, st.v.z)
-        .add_tensor("stress", sig[0], sig[1], sig[2], sig[3], sig[4], sig[5])
-        .add_int("body", body)
-        .add_int("gid", gid);
-    std::vector<T> fc;
+    for (std::size_t c = 0; c < 6; ++c) f.sig[c] = pick(sig[c]);
+    f.body.resize(n), f.gid.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      f.body[k] = std::int32_t(st.body[at(k)]);
+      f.gid[k] = std::int32_t(st.gid[at(k)]);
+    }
+    PointData<T>& frame = f.data;
+    frame.set_points(f.px, f.py, f.pz)
+        .add_scalar("damage", f.phi)
+        .add_vector("displacement", f.u[0], f.u[1], f.u[2])
+        .add_vector("velocity", f.v[0], f.v[1], f.v[2])
+        .add_tensor("stress", f.sig[0], f.sig[1], f.sig[2], f.sig[3], f.sig[4], f.sig[5])
+        .add_int("body", f.body)
+        .add_int("gid", f.gid);
     if constexpr (S::contact_type::enabled) {
-      fc = m_solver.contact_force_magnitude();
+      f.fc = pick(m_solver.contact_force_magnitude());
       const auto& w = m_solver.angular_velocity();
-      frame.add_scalar("contact_force", fc).add_vector("angular_velocity", w.x, w.y, w.z);
+      for (int c = 0; c < 3; ++c) f.w[std::size_t(c)] = pick(w[c]);
+      frame.add_scalar("contact_force", f.fc).add_vector("angular_velocity", f.w[0], f.w[1], f.w[2]);
     }
     // Contact radius (h/2 on the lattice, a DEM sphere's own): ParaView's
     // Glyph filter draws the spheres to size with "Scale Array" radius.
-    std::vector<T> radius(m_solver.radius().begin(), m_solver.radius().end());
-    frame.add_scalar("radius", radius);
-    char num[32];
-    std::snprintf(num, sizeof num, "%09lld", (long long)m_solver.step_count());
-    const auto file = m_dir / (m_name + "_" + (tag.empty() ? std::string(num) : tag) + ".vtu");
+    const auto& r = m_solver.radius();
+    f.radius.resize(n);
+    for (std::size_t k = 0; k < n; ++k) f.radius[k] = T(r[at(k)]);
+    frame.add_scalar("radius", f.radius);
     write_vtu(file, frame);
-    m_pvd->add(m_solver.time(), file);
-    return file;
+    return frame;
   }
 
   const std::filesystem::path& dir() const noexcept { return m_dir; }
@@ -138,6 +210,17 @@ private:
   std::vector<std::function<double()>> m_values;
   std::optional<CsvSeries> m_csv;
   std::optional<PvdSeries> m_pvd;
+  bool m_pieces = false;
+  bool writes_series() const { return !m_pieces || !m_solver.communicator() || m_solver.communicator()->rank() == 0; }
+  // The arrays of the last frame (PointData refers to them).
+  struct Frame {
+    std::vector<typename S::scalar_type> px, py, pz, phi, fc, radius;
+    std::array<std::vector<typename S::scalar_type>, 3> u, v, w;
+    std::array<std::vector<typename S::scalar_type>, 6> sig;
+    std::vector<std::int32_t> body, gid;
+    PointData<typename S::scalar_type> data;
+  };
+  Frame m_frame;
 };
 
 }  // namespace pdem::io

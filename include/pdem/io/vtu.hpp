@@ -539,4 +539,48 @@ void write_vtu(const std::filesystem::path& path, const PointData<Real>& data,
     });
 }
 
+/// Writes the index `.pvtu` (VTK XML PUnstructuredGrid) of a frame whose
+/// points are split into the `.vtu` files `pieces` (written by write_vtu,
+/// one per rank of a distributed run), so that ParaView opens them as one
+/// data set. `data` declares the fields (names, types, components): any
+/// piece's PointData, with the same fields in the same order. Piece file
+/// names are written relative to the index's directory. Atomic like
+/// write_vtu; throws pdem::IoError naming `path`.
+template <IoReal Real>
+void write_pvtu(const std::filesystem::path& path, const PointData<Real>& data,
+                std::span<const std::filesystem::path> pieces)
+{
+    std::string xml;
+    xml += "<?xml version=\"1.0\"?>\n";
+    xml += "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"";
+    xml += std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
+    xml += "\" header_type=\"UInt64\">\n";
+    xml += "  <PUnstructuredGrid GhostLevel=\"0\">\n";
+    xml += "    <PPointData>\n";
+    for (const auto& field : data.fields()) {
+        std::visit(
+            [&](const auto& array) {
+                using T = typename std::remove_cvref_t<decltype(array)>::value_type_tag;
+                xml += "      <PDataArray type=\"";
+                xml += detail::vtk_type_name<T>();
+                xml += "\" Name=\"";
+                detail::append_xml_escaped(xml, field.name);
+                xml += "\" NumberOfComponents=\"" + std::to_string(array.output_map.size()) + "\"/>\n";
+            },
+            field.array);
+    }
+    xml += "    </PPointData>\n";
+    xml += "    <PPoints>\n      <PDataArray type=\"";
+    xml += detail::vtk_type_name<Real>();
+    xml += "\" Name=\"Points\" NumberOfComponents=\"3\"/>\n    </PPoints>\n";
+    for (const auto& piece : pieces) {
+        xml += "    <Piece Source=\"";
+        detail::append_xml_escaped(xml, piece.filename().string());
+        xml += "\"/>\n";
+    }
+    xml += "  </PUnstructuredGrid>\n</VTKFile>\n";
+    detail::write_atomically("pdem::io::write_pvtu", path,
+                             [&](std::ofstream& out) { out.write(xml.data(), std::streamsize(xml.size())); });
+}
+
 }  // namespace pdem::io
