@@ -94,7 +94,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   using S = Solver<BilinearSoftening<T>, HertzMindlin<T>, CellListSearch, Integ>;
   WallClock clock;
   const int threads = set_threads(o.run.threads);
-  const auto out = ranks().output_dir(prepare_output_dir(o.run.out), !o.restart.resume.empty());
+  const auto out = ranks().output_dir(o.run.out, !o.restart.resume.empty(), prepare_output_dir);
 
   DiscGeometry g;
   g.resolution = o.run.resolution;

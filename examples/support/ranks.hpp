@@ -85,18 +85,29 @@ public:
   int size() const noexcept { return m_size; }
   bool distributed() const noexcept { return m_size > 1; }
 
-  /// Rank 0: `out`; another rank: its scratch directory for the same
+  /// Rank 0: `prepare(out)` (pdem::examples::prepare_output_dir: creates
+  /// `out` and probes it); another rank: its scratch directory for the same
   /// files (removed at exit), holding a copy of `out` when `resuming` (the
-  /// checkpoint and the outputs that a resumed run cuts back and appends to).
-  std::filesystem::path output_dir(const std::filesystem::path& out, bool resuming) {
-    if (m_rank == 0) return out;
+  /// checkpoint and the outputs that a resumed run cuts back and appends
+  /// to). Collective: the copies are taken while no rank touches `out`
+  /// (rank 0 probes it first, and cuts it back only after every copy).
+  template <class Prepare>
+  std::filesystem::path output_dir(const std::string& out, bool resuming, Prepare&& prepare) {
+    if (m_rank == 0) {
+      std::filesystem::path p = prepare(out);
+      barrier();  // `out` is ready to be copied
+      barrier();  // every copy is taken
+      return p;
+    }
     namespace fs = std::filesystem;
     m_scratch = fs::temp_directory_path() / ("pdem_rank" + std::to_string(m_rank) + "_" + std::to_string(getpid()));
+    barrier();
     std::error_code ec;
     fs::create_directories(m_scratch, ec);
     if (!ec && resuming) fs::copy(out, m_scratch, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
     if (ec) throw std::runtime_error("rank " + std::to_string(m_rank) + ": cannot prepare its scratch directory " +
-                                     m_scratch.string() + ": " + ec.message());
+                                     m_scratch.string() + " (a copy of '" + out + "'): " + ec.message());
+    barrier();
     return m_scratch;
   }
 
@@ -142,6 +153,11 @@ public:
 
 private:
   Ranks() = default;
+  void barrier() {
+#ifdef PDEM_EXAMPLES_MPI
+    if (m_mpi) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+  }
   void finish() {
     if (!m_scratch.empty()) {
       std::error_code ec;
