@@ -1463,33 +1463,60 @@ private:
 
   // Stops the run when a node's velocity or displacement is non-finite or a
   // node moves faster than max_speed: explicit integration has diverged.
+  // In a distributed run it is collective (one integer summed over the
+  // ranks a step): every rank throws, naming the node that the serial run
+  // names (the first in global order); its owner says what went wrong.
   void watchdog() const {
     const std::size_t n = m_state.size();
-    const T vmax2 = T(m_max_speed * m_max_speed);
     int bad = 0;
 #pragma omp parallel for if (n > detail::omp_min_items) reduction(| : bad) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      const T v2 = m_state.v.x[i] * m_state.v.x[i] + m_state.v.y[i] * m_state.v.y[i] + m_state.v.z[i] * m_state.v.z[i];
-      const T u = m_state.u.x[i] + m_state.u.y[i] + m_state.u.z[i];
-      const bool mine = m_owned.empty() || m_owned[i];
-      bad |= (mine && (!(v2 <= vmax2) || !std::isfinite(u))) ? 1 : 0;
+    for (std::size_t i = 0; i < n; ++i) bad |= diverged(i) ? 1 : 0;
+    std::size_t first = n;
+    if (bad)
+      for (std::size_t i = 0; i < n && first == n; ++i)
+        if (diverged(i)) first = i;
+    if (m_dist.comm) {
+      parallel::Communicator& comm = *m_dist.comm;
+      std::int64_t any[1] = {bad};
+      comm.allreduce_sum(any);
+      if (any[0] == 0) return;
+      std::vector<std::int64_t> firsts(std::size_t(comm.size()), 0);  // node + 1 per rank, 0: none
+      if (first < n) firsts[std::size_t(comm.rank())] = std::int64_t(first) + 1;
+      comm.allreduce_sum(firsts);
+      std::size_t g = n;
+      int at = 0;
+      for (int q = 0; q < comm.size(); ++q)
+        if (firsts[std::size_t(q)] > 0 && std::size_t(firsts[std::size_t(q)] - 1) < g)
+          g = std::size_t(firsts[std::size_t(q)] - 1), at = q;
+      if (at != comm.rank()) {
+        std::ostringstream os;
+        os << "pdem: run stopped at step " << m_step << " (t = " << m_time << " s): node " << m_state.gid[g]
+           << " diverged on rank " << at << " (its message there says how)";
+        throw NonFiniteError(m_step, m_state.gid[g], os.str());
+      }
+      first = g;
     }
-    if (!bad) return;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!m_owned.empty() && !m_owned[i]) continue;
-      const Vec3d v = m_state.v.get(i), u = m_state.u.get(i);
-      const bool finite = v.allFinite() && u.allFinite();
-      if (finite && v.squaredNorm() <= m_max_speed * m_max_speed) continue;
-      std::ostringstream os;
-      os << "pdem: run stopped at step " << m_step << " (t = " << m_time << " s): node " << m_state.gid[i]
-         << " of body '" << m_bodies[std::size_t(m_state.body[i])].name << "' at X = (" << m_state.X.get(i).transpose()
-         << ") m has " << (finite ? "speed " + detail::to_text(v.norm()) + " m/s above the watchdog limit " +
-                                        detail::to_text(m_max_speed) + " m/s"
-                                  : std::string("a non-finite velocity or displacement"))
-         << "; dt = " << m_dt << " s, stable estimate " << stable_dt() << " s (ratio " << m_dt / stable_dt()
-         << "). Reduce dt or check the loading.";
-      throw NonFiniteError(m_step, m_state.gid[i], os.str());
-    }
+    if (first == n) return;
+    const Vec3d v = m_state.v.get(first), u = m_state.u.get(first);
+    const bool finite = v.allFinite() && u.allFinite();
+    std::ostringstream os;
+    os << "pdem: run stopped at step " << m_step << " (t = " << m_time << " s): node " << m_state.gid[first]
+       << " of body '" << m_bodies[std::size_t(m_state.body[first])].name << "' at X = ("
+       << m_state.X.get(first).transpose() << ") m has "
+       << (finite ? "speed " + detail::to_text(v.norm()) + " m/s above the watchdog limit " +
+                        detail::to_text(m_max_speed) + " m/s"
+                  : std::string("a non-finite velocity or displacement"))
+       << "; dt = " << m_dt << " s, stable estimate " << stable_dt() << " s (ratio " << m_dt / stable_dt()
+       << "). Reduce dt or check the loading.";
+    throw NonFiniteError(m_step, m_state.gid[first], os.str());
+  }
+  // Node i (one this rank steps) is non-finite or faster than max_speed.
+  bool diverged(std::size_t i) const noexcept {
+    if (!m_owned.empty() && !m_owned[i]) return false;
+    const T vmax2 = T(m_max_speed * m_max_speed);
+    const T v2 = m_state.v.x[i] * m_state.v.x[i] + m_state.v.y[i] * m_state.v.y[i] + m_state.v.z[i] * m_state.v.z[i];
+    const T u = m_state.u.x[i] + m_state.u.y[i] + m_state.u.z[i];
+    return !(v2 <= vmax2) || !std::isfinite(u);
   }
 
   SolverConfig m_cfg;

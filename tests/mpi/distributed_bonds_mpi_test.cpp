@@ -12,6 +12,7 @@
 #define DOCTEST_CONFIG_IMPLEMENT
 #include <doctest/doctest.h>
 
+#include <pdem/mpi/communicator.hpp>
 #include <pdem/mpi/exact_sum.hpp>
 #include <pdem/mpi/halo_exchange.hpp>
 #include <pdem/pdem.hpp>
@@ -19,6 +20,7 @@
 #include <mpi.h>
 
 #include <cstring>
+#include <string>
 #include <vector>
 
 namespace {
@@ -129,6 +131,53 @@ TEST_CASE_TEMPLATE("distributed bonds: the owned nodes are bitwise the serial ru
   CHECK(broken > cross_broken);
   CHECK(pdem::mpi::allreduce(intact, MPI_COMM_WORLD) == double(serial_intact));
   if (size > 1) CHECK(ex.bytes_sent() > 0);
+}
+
+// A run that diverges on one rank stops on every rank (no rank waits for
+// the others forever), and names the node the serial run names: a slab of
+// nodes across the middle of the bar (on 2 ranks, across the rank
+// boundary) is shot at 100 times the watchdog's speed limit.
+TEST_CASE("distributed divergence: every rank stops at the serial run's step, naming its node") {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  auto shoot = [](pdem::Solver<pdem::Pmb<double>>& s) {
+    const double v = 100.0 * 0.5 * h / s.dt();  // the watchdog's limit: half a spacing a step
+    s.set_velocity([&](const Vec3d& X) { return std::abs(X.z() - 8 * h) < 1.5 * h ? Vec3d(v, 0, 0) : Vec3d::Zero(); });
+  };
+  auto serial = pulled_bar<pdem::Pmb<double>>();
+  shoot(serial);
+  long long serial_step = -1, serial_node = -1;
+  try {
+    serial.run(5);
+  } catch (const pdem::NonFiniteError& e) {
+    serial_step = e.step(), serial_node = e.node();
+  }
+  REQUIRE(serial_step == 1);
+
+  auto s = pulled_bar<pdem::Pmb<double>>();
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  const auto owner = pdem::parallel::rcb_across_rows(s, size).owner;
+  s.distribute(owner, comm);
+  shoot(s);
+  long long step = -1, node = -1;
+  std::string what;
+  try {
+    s.run(5);
+  } catch (const pdem::NonFiniteError& e) {
+    step = e.step(), node = e.node(), what = e.what();
+  }
+  CAPTURE(rank);
+  CAPTURE(what);
+  CHECK(step == serial_step);
+  CHECK(node == serial_node);
+  const bool owns = owner[std::size_t(serial_node)] == rank;  // global ids are the serial indices
+  CHECK((what.find("above the watchdog limit") != std::string::npos) == owns);
+  if (!owns) CHECK(what.find("diverged on rank " + std::to_string(owner[std::size_t(serial_node)])) != std::string::npos);
+  // The ranks are still in step: a collective after the throw completes.
+  int one = 1, all = 0;
+  MPI_Allreduce(&one, &all, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+  CHECK(all == size);
 }
 
 // What set_owned_nodes refuses is tested serially (tests/stability/refusal_test.cpp).
