@@ -581,22 +581,38 @@ public:
   }
 
   /// Global diagnostics: energies and bond counts of the current state.
+  /// The energies are exact sums over the nodes (parallel::ExactSum), the
+  /// same bits for any thread count; in a distributed run each rank sums
+  /// its own nodes and the ranks' sums are merged, so every rank gets the
+  /// serial run's values without a gather_state() (collective).
   Diagnostics diagnostics() const {
     Diagnostics d;
     d.step = m_step;
     d.time = m_time;
     const std::size_t n = m_state.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double vx = m_state.v.x[i], vy = m_state.v.y[i], vz = m_state.v.z[i];
-      d.kinetic += 0.5 * double(m_state.mass[i]) * (vx * vx + vy * vy + vz * vz);
-    }
+    const std::uint8_t* own = m_dist.comm && !m_owned.empty() ? m_owned.data() : nullptr;
+    auto e = detail::exact_sums<2>(
+        n, [own](std::size_t i) { return !own || own[i]; },
+        [&](std::size_t i, std::array<double, 2>& acc) {
+          const double vx = m_state.v.x[i], vy = m_state.v.y[i], vz = m_state.v.z[i];
+          acc[0] = 0.5 * double(m_state.mass[i]) * (vx * vx + vy * vy + vz * vz);
+          if constexpr (Contact::enabled) acc[1] = m_contact.rotational_energy_of(m_state, i);
+        });
+    const auto kr = detail::reduce_exact(e, m_dist.comm);
+    d.kinetic = kr[0];
+    d.rotational = kr[1];
     d.elastic = elastic_energy();
-    if constexpr (Contact::enabled) d.rotational = m_contact.rotational_energy(m_state);
     d.bonds = (long long)m_fam.num_bonds();
-    long long broken = 0;
-#pragma omp parallel for if (m_hist.size() > detail::omp_min_items) reduction(+ : broken) schedule(static)
-    for (std::size_t k = 0; k < m_hist.size(); ++k) broken += Law::is_broken(m_hist[k]) ? 1 : 0;
-    d.broken_bonds = broken;
+    std::int64_t broken[1] = {0};
+    long long b = 0;
+#pragma omp parallel for if (n > detail::omp_min_items) reduction(+ : b) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (own && !own[i]) continue;
+      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) b += Law::is_broken(m_hist[std::size_t(k)]) ? 1 : 0;
+    }
+    broken[0] = b;
+    if (m_dist.comm) m_dist.comm->allreduce_sum(broken);
+    d.broken_bonds = (long long)broken[0];
     return d;
   }
 

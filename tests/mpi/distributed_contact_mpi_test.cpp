@@ -204,6 +204,13 @@ TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bit
   CHECK(wrong_hist == 0);
   CHECK(wrong_wall == 0);
   CHECK(wrong_contacts == 0);
+  // The diagnostics, without a gather: the serial run's energies and counts.
+  const auto da = s.diagnostics(), db = serial.diagnostics();
+  CHECK(same(da.kinetic, db.kinetic));
+  CHECK(same(da.rotational, db.rotational));
+  CHECK(same(da.elastic, db.elastic));
+  CHECK(da.broken_bonds == db.broken_bonds);
+  CHECK(db.rotational > 0.0);  // fragments spin
 
   // What the run went through (the serial run's figures, the same on every rank).
   long broken = 0;

@@ -4,7 +4,8 @@
 // counted from the history equal Solver::diagnostics()'s count, for the
 // whole body and summed over a split of it; a body's bond count is the
 // families' total; an intact body has zero mean bond damage and a
-// pulled-apart bar has some, never above 1.
+// pulled-apart bar has some, never above 1; a sum over a node list is the
+// exact sum, the same bits in any order of the list.
 #include <pdem/observe/observables.hpp>
 #include <pdem/pdem.hpp>
 
@@ -12,6 +13,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <numeric>
+#include <random>
+#include <vector>
 
 namespace {
 
@@ -40,6 +45,26 @@ TEST_CASE("observe: kinetic energy of a rigid translation is M |v|^2 / 2") {
   for (std::size_t i = 0; i < s.num_nodes(); ++i) M += double(s.state().mass[i]);
   CHECK(M == doctest::Approx(double(s.num_nodes()) * 1900.0 * b.h * b.h * b.h).epsilon(1e-12));
   CHECK(pdem::observe::kinetic_energy(s) == doctest::Approx(0.5 * M * v.squaredNorm()).epsilon(1e-12));
+}
+
+TEST_CASE("observe: sum_over a node list is the exact sum, the same bits in any order of the list") {
+  Bar b;
+  S s(b.scene, b.law);
+  // Terms of mixed magnitude, for which a plain left-to-right sum depends on the order.
+  auto term = [](std::size_t i) { return (i % 7 == 0 ? 1e16 : 1.0) * (i % 2 ? -1.0 : 1.0) + 1e-3 * double(i); };
+  std::vector<pdem::index_t> nodes(s.num_nodes());
+  std::iota(nodes.begin(), nodes.end(), pdem::index_t(0));
+  // The exact value: the big terms cancel in pairs or leave whole multiples of 1e16, computed apart.
+  long double big = 0, small = 0;
+  for (auto i : nodes) {
+    const std::size_t k = std::size_t(i);
+    (k % 7 == 0 ? big : small) += (long double)term(k);
+  }
+  const double a = pdem::observe::sum_over(s, nodes, term);
+  std::shuffle(nodes.begin(), nodes.end(), std::mt19937(7));
+  const double c = pdem::observe::sum_over(s, nodes, term);
+  CHECK(std::memcmp(&a, &c, sizeof a) == 0);
+  CHECK(a == doctest::Approx(double(big + small)).epsilon(1e-15));
 }
 
 TEST_CASE("observe: broken bonds equal Solver::diagnostics(), for the body and summed over a split of it") {

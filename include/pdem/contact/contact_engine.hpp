@@ -444,14 +444,12 @@ public:
     return m;
   }
   /// Rotational kinetic energy sum 1/2 I |omega|^2 [J].
-  double rotational_energy(const NodeState<T>& s) const {
-    double e = 0.0;
-    for (std::size_t i = 0; i < m_omega.size(); ++i) {
-      const double w2 = double(m_omega.x[i]) * double(m_omega.x[i]) + double(m_omega.y[i]) * double(m_omega.y[i]) +
-                        double(m_omega.z[i]) * double(m_omega.z[i]);
-      e += 0.5 * 0.4 * double(s.mass[i]) * m_radd[i] * m_radd[i] * w2;
-    }
-    return e;
+  /// Node i's rotational kinetic energy, 1/2 (2/5 m r^2) |omega|^2 [J].
+  double rotational_energy_of(const NodeState<T>& s, std::size_t i) const noexcept {
+    if (i >= m_omega.size()) return 0.0;
+    const double w2 = double(m_omega.x[i]) * double(m_omega.x[i]) + double(m_omega.y[i]) * double(m_omega.y[i]) +
+                      double(m_omega.z[i]) * double(m_omega.z[i]);
+    return 0.5 * 0.4 * double(s.mass[i]) * m_radd[i] * m_radd[i] * w2;
   }
 
   // ------------------------------------------------------------ observers

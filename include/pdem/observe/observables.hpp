@@ -18,6 +18,7 @@
 #include <pdem/parallel/communicator.hpp>
 #include <pdem/types.hpp>
 
+#include <array>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
@@ -59,6 +60,19 @@ double kinetic_energy(const S& s) {
     const double vx = st.v.x[i], vy = st.v.y[i], vz = st.v.z[i];
     acc[0] = 0.5 * double(st.mass[i]) * (vx * vx + vy * vy + vz * vz);
   });
+  return pdem::detail::reduce_exact(e, detail::comm_of(s))[0];
+}
+
+/// The sum of f(i) over the listed nodes (f's unit): each term in double,
+/// summed exactly (parallel::ExactSum), so the same bits for any thread
+/// count, any order of the list and, in a distributed run, any number of
+/// ranks (each adds the listed nodes it owns; collective).
+template <class S, class F>
+double sum_over(const S& s, const std::vector<index_t>& nodes, F&& f) {
+  const auto own = detail::mine(s);
+  auto e = pdem::detail::exact_sums<1>(
+      nodes.size(), [&](std::size_t q) { return own(std::size_t(nodes[q])); },
+      [&](std::size_t q, std::array<double, 1>& acc) { acc[0] = double(f(std::size_t(nodes[q]))); });
   return pdem::detail::reduce_exact(e, detail::comm_of(s))[0];
 }
 
