@@ -336,8 +336,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
     count_broken();
     curve_row(k % (energy_row_stride * rec_every) == 0 || k == n_steps);
     if (k % series_every == 0 || k == n_steps) {
-      ranks().observe(s, true);  // the VTU's fields (the stress reads the bond histories)
-      rec.record();
+      rec.record();  // collective sums, no gather under mpirun
     }
     const double F = top_force();
     if (F > peak_force) {

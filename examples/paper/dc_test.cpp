@@ -174,10 +174,9 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   }
   const NodeSet bottom_row = s.select([&](const Vec3d& X) { return X.z() < zlo + 0.5 * h; });
   const NodeSet top_row = s.select([&](const Vec3d& X) { return X.z() > zhi - 0.5 * h; });
-  auto mean_uz = [&](const NodeSet& ns) {
-    double sum = 0.0;
-    for (auto i : ns.nodes) sum += double(std::as_const(s).state().u.z[std::size_t(i)]);
-    return sum / double(ns.size());
+  auto mean_uz = [&](const NodeSet& ns) {  // collective under mpirun
+    const auto& uz = std::as_const(s).state().u.z;
+    return observe::sum_over(s, ns.nodes, [&](std::size_t i) { return uz[i]; }) / double(ns.size());
   };
   auto disc_shortening = [&] { return mean_uz(bottom_row) - mean_uz(top_row); };
   rec.add_column("disc_shortening_m", disc_shortening);
@@ -330,8 +329,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
                              load_lower()},
                           k % (energy_row_stride * rec_every) == 0 || k == n_steps));
     if (k % series_every == 0 || k == n_steps) {
-      ranks().observe(s, true);  // the VTU's fields (the stress reads the bond histories)
-      rec.record();
+      rec.record();  // collective sums, no gather under mpirun
     }
 
     if (sig > peak) {
