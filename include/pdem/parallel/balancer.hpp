@@ -104,8 +104,9 @@ class Balancer {
     Communicator& comm = need_comm(s, "rebalance");
     BalanceReport r;
     s.gather_state(true);
-    const Partition p = rcb_live(s, comm.size(), m_o.contact_weight);
-    r.imbalance = imbalance_of(detail::live_work(s, m_o.contact_weight), s.node_owner(), comm.size());
+    const std::vector<double> w = detail::live_work(s, m_o.contact_weight);
+    const Partition p = rcb_live(s, comm.size(), std::span<const double>(w));
+    r.imbalance = imbalance_of(w, s.node_owner(), comm.size());
     const auto old = s.node_owner();
     for (std::size_t i = 0; i < p.owner.size(); ++i) r.nodes_moved += p.owner[i] != old[i] ? 1 : 0;
     r.imbalance_after = p.imbalance();
@@ -130,11 +131,6 @@ class Balancer {
     std::vector<double> rank(std::size_t(P), 0.0);
     for (std::size_t i = 0; i < w.size(); ++i) rank[std::size_t(owner[i])] += w[i];
     return max_over_mean(rank);
-  }
-  static double max_over_mean(const std::vector<double>& rank) {
-    double total = 0.0, worst = 0.0;
-    for (double x : rank) total += x, worst = std::max(worst, x);
-    return total > 0.0 ? worst * double(rank.size()) / total : 1.0;
   }
 
   // Each rank's work from its own nodes (where it is current), gathered:

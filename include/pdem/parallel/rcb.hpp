@@ -33,6 +33,14 @@
 
 namespace pdem::parallel {
 
+/// The largest of the parts' weights over their mean (1 = perfect balance;
+/// 1 when they are all zero).
+inline double max_over_mean(std::span<const double> weight) {
+  double total = 0.0, worst = 0.0;
+  for (double w : weight) total += w, worst = std::max(worst, w);
+  return total > 0.0 ? worst * double(weight.size()) / total : 1.0;
+}
+
 /// A decomposition: the part of each point, and per part its weight and the
 /// box of its points.
 struct Partition {
@@ -41,11 +49,7 @@ struct Partition {
   std::vector<std::array<double, 3>> lo, hi;    ///< bounding box of each part's points [m]
   int parts() const noexcept { return int(weight.size()); }
   /// Largest part weight over the mean (1 = perfect balance).
-  double imbalance() const {
-    double total = 0.0, worst = 0.0;
-    for (double w : weight) total += w, worst = std::max(worst, w);
-    return total > 0.0 ? worst * double(weight.size()) / total : 1.0;
-  }
+  double imbalance() const { return max_over_mean(weight); }
 };
 
 namespace detail {
@@ -201,8 +205,15 @@ template <class S>
 Partition rcb_live(const S& s, int parts, double contact_weight) {
   if (!(std::isfinite(contact_weight) && contact_weight >= 0.0))
     throw InvalidArgument("parallel::rcb_live contact_weight", std::to_string(contact_weight), "must be finite and >= 0");
+  return rcb_live(s, parts, std::span<const double>(detail::live_work(s, contact_weight)));
+}
+/// The same with each node's work `w` given (detail::live_work).
+template <class S>
+Partition rcb_live(const S& s, int parts, std::span<const double> w) {
   const std::size_t n = s.num_nodes();
-  const auto w = detail::live_work(s, contact_weight);
+  if (w.size() != n)
+    throw InvalidArgument("parallel::rcb_live work", std::to_string(w.size()),
+                          "needs one weight per node (" + std::to_string(n) + ")");
   const auto rows = s.node_rows();
   const std::size_t groups = rows.empty() ? n : rows.size() - 1;
   std::vector<double> gx(groups, 0.0), gy(groups, 0.0), gz(groups, 0.0), gw(groups, 0.0);
