@@ -256,16 +256,16 @@ public:
       m_dist.recv[std::size_t(q)] = plan.send[std::size_t(q)][std::size_t(me)];
     }
     // The rows that read a ghost wait for the exchange; the others not.
-    if (!m_row_active.empty())
-      for (std::size_t r = 0; r < m_runs.num_rows(); ++r) {
-        if (!m_row_active[r]) continue;
-        for (index_t i = m_runs.row_begin[r]; i < m_runs.row_begin[r + 1] && m_row_active[r] != row_boundary; ++i)
-          for (index_t j : m_fam.row(std::size_t(i)))
-            if (owner[std::size_t(j)] != me) {
-              m_row_active[r] = row_boundary;
-              break;
-            }
-      }
+    auto reads_ghost = [&](index_t i) {
+      const auto bonds = m_fam.row(std::size_t(i));
+      return std::any_of(bonds.begin(), bonds.end(), [&](index_t j) { return owner[std::size_t(j)] != me; });
+    };
+    for (std::size_t r = 0; r < m_row_active.size(); ++r) {
+      if (!m_row_active[r]) continue;
+      bool ghost = false;
+      for (index_t i = m_runs.row_begin[r]; i < m_runs.row_begin[r + 1] && !ghost; ++i) ghost = reads_ghost(i);
+      if (ghost) m_row_active[r] = row_boundary;
+    }
     if constexpr (Contact::enabled) {
       const history_type* hist = m_hist.data();
       m_contact.distribute(owner, comm, m_fam, m_intact,
@@ -537,47 +537,16 @@ public:
   // ----------------------------------------------------------- observables
 
   /// Local damage phi_i = 1 - sum_j mu_ij V_j / sum_j V_j (docs/model.md 2.3).
-  std::vector<T> damage() const {
-    const std::size_t n = m_state.size();
-    std::vector<T> phi(n, T(0));
-#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      double all = 0.0, intact = 0.0;
-      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) {
-        const double vj = double(m_state.volume[std::size_t(m_fam.neighbors[std::size_t(k)])]);
-        all += vj;
-        if (!Law::is_broken(m_hist[std::size_t(k)])) intact += vj;
-      }
-      phi[i] = all > 0.0 ? T(1.0 - intact / all) : T(0);
-    }
-    return phi;
-  }
+  std::vector<T> damage() const { return damage_of(nullptr, m_state.size()); }
+  /// The same of the listed nodes, in their order (e.g. a rank's own nodes).
+  std::vector<T> damage(std::span<const index_t> nodes) const { return damage_of(nodes.data(), nodes.size()); }
 
   /// Node stress approximation sigma_i = 1/2 sum_j f_ij (x) xi_ij V_j [Pa]
   /// (docs/model.md 2.3), as 6 components xx, yy, zz, xy, yz, xz.
-  std::array<std::vector<T>, 6> stress() const {
-    const std::size_t n = m_state.size();
-    std::array<std::vector<T>, 6> sig;
-    for (auto& s : sig) s.assign(n, T(0));
-    auto body = [&](auto pv, auto sc) {
-#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        double a[6] = {0, 0, 0, 0, 0, 0};
-        for_each_bond<decltype(pv)::value, decltype(sc)::value>(i, [&](std::size_t k, index_t, const T e[3],
-                                                                          const T d[3], T, T l, T s, T w) {
-          const T fd = m_laws[std::size_t(m_state.body[i])].force(s, m_hist[k]) * w / l;
-          a[0] += double(fd * d[0] * e[0]);
-          a[1] += double(fd * d[1] * e[1]);
-          a[2] += double(fd * d[2] * e[2]);
-          a[3] += double(fd * d[0] * e[1]);
-          a[4] += double(fd * d[1] * e[2]);
-          a[5] += double(fd * d[0] * e[2]);
-        });
-        for (int c = 0; c < 6; ++c) sig[std::size_t(c)][i] = T(0.5 * a[c]);
-      }
-    };
-    dispatch(body);
-    return sig;
+  std::array<std::vector<T>, 6> stress() const { return stress_of(nullptr, m_state.size()); }
+  /// The same of the listed nodes, in their order.
+  std::array<std::vector<T>, 6> stress(std::span<const index_t> nodes) const {
+    return stress_of(nodes.data(), nodes.size());
   }
 
   /// Global diagnostics: energies and bond counts of the current state.
@@ -1475,6 +1444,47 @@ private:
       for (index_t g : d.recv[q])
         for (std::size_t f = 0; f < W; ++f) (f < 3 ? m_state.u : m_state.v)[int(f % 3)][std::size_t(g)] = T(d.rbuf[q][c++]);
     }
+  }
+
+  // damage() and stress() of the nodes list[0..m) (every node when null).
+  std::vector<T> damage_of(const index_t* list, std::size_t m) const {
+    std::vector<T> phi(m, T(0));
+#pragma omp parallel for if (m > detail::omp_min_bond_nodes) schedule(static)
+    for (std::size_t q = 0; q < m; ++q) {
+      const std::size_t i = list ? std::size_t(list[q]) : q;
+      double all = 0.0, intact = 0.0;
+      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) {
+        const double vj = double(m_state.volume[std::size_t(m_fam.neighbors[std::size_t(k)])]);
+        all += vj;
+        if (!Law::is_broken(m_hist[std::size_t(k)])) intact += vj;
+      }
+      phi[q] = all > 0.0 ? T(1.0 - intact / all) : T(0);
+    }
+    return phi;
+  }
+  std::array<std::vector<T>, 6> stress_of(const index_t* list, std::size_t m) const {
+    std::array<std::vector<T>, 6> sig;
+    for (auto& s : sig) s.assign(m, T(0));
+    auto body = [&](auto pv, auto sc) {
+#pragma omp parallel for if (m > detail::omp_min_bond_nodes) schedule(static)
+      for (std::size_t q = 0; q < m; ++q) {
+        const std::size_t i = list ? std::size_t(list[q]) : q;
+        double a[6] = {0, 0, 0, 0, 0, 0};
+        for_each_bond<decltype(pv)::value, decltype(sc)::value>(i, [&](std::size_t k, index_t, const T e[3],
+                                                                          const T d[3], T, T l, T s, T w) {
+          const T fd = m_laws[std::size_t(m_state.body[i])].force(s, m_hist[k]) * w / l;
+          a[0] += double(fd * d[0] * e[0]);
+          a[1] += double(fd * d[1] * e[1]);
+          a[2] += double(fd * d[2] * e[2]);
+          a[3] += double(fd * d[0] * e[1]);
+          a[4] += double(fd * d[1] * e[2]);
+          a[5] += double(fd * d[0] * e[2]);
+        });
+        for (int c = 0; c < 6; ++c) sig[std::size_t(c)][q] = T(0.5 * a[c]);
+      }
+    };
+    dispatch(body);
+    return sig;
   }
 
   // Stops the run when a node's velocity or displacement is non-finite or a

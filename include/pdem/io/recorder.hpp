@@ -163,13 +163,13 @@ public:
       f.py[k] = st.X.y[i] + st.u.y[i];
       f.pz[k] = st.X.z[i] + st.u.z[i];
     }
-    f.phi = pick(m_solver.damage());
+    // Damage and stress of the listed nodes only (a piece: this rank's).
+    f.phi = nodes ? m_solver.damage(*nodes) : m_solver.damage();
     for (int c = 0; c < 3; ++c) {
       f.u[std::size_t(c)] = pick(st.u[c]);
       f.v[std::size_t(c)] = pick(st.v[c]);
     }
-    const auto sig = m_solver.stress();
-    for (std::size_t c = 0; c < 6; ++c) f.sig[c] = pick(sig[c]);
+    f.sig = nodes ? m_solver.stress(*nodes) : m_solver.stress();
     f.body.resize(n), f.gid.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
       f.body[k] = std::int32_t(st.body[at(k)]);
