@@ -358,6 +358,17 @@ TypedArray<T> plain_array(std::span<const T> data)
     return TypedArray<T>{{{data}}, {0}};
 }
 
+// The XML declaration and the <VTKFile> start tag of a file of `type`.
+inline std::string vtk_file_header(const char* type)
+{
+    std::string xml = "<?xml version=\"1.0\"?>\n<VTKFile type=\"";
+    xml += type;
+    xml += "\" version=\"1.0\" byte_order=\"";
+    xml += std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
+    xml += "\" header_type=\"UInt64\">\n";
+    return xml;
+}
+
 template <class Real, class Index>
 void write_vtu_body(std::ofstream& out, const PointData<Real>& data, VtuEncoding encoding, std::size_t n)
 {
@@ -371,11 +382,7 @@ void write_vtu_body(std::ofstream& out, const PointData<Real>& data, VtuEncoding
 
     const bool raw = encoding == VtuEncoding::raw_binary;
     std::uint64_t offset = 0;
-    std::string xml;
-    xml += "<?xml version=\"1.0\"?>\n";
-    xml += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"";
-    xml += std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
-    xml += "\" header_type=\"UInt64\">\n";
+    std::string xml = vtk_file_header("UnstructuredGrid");
     xml += "  <UnstructuredGrid>\n";
     xml += "    <Piece NumberOfPoints=\"" + std::to_string(n) + "\" NumberOfCells=\"" + std::to_string(n) + "\">\n";
 
@@ -550,11 +557,7 @@ template <IoReal Real>
 void write_pvtu(const std::filesystem::path& path, const PointData<Real>& data,
                 std::span<const std::filesystem::path> pieces)
 {
-    std::string xml;
-    xml += "<?xml version=\"1.0\"?>\n";
-    xml += "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"";
-    xml += std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
-    xml += "\" header_type=\"UInt64\">\n";
+    std::string xml = detail::vtk_file_header("PUnstructuredGrid");
     xml += "  <PUnstructuredGrid GhostLevel=\"0\">\n";
     xml += "    <PPointData>\n";
     for (const auto& field : data.fields()) {
