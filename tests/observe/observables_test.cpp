@@ -67,6 +67,24 @@ TEST_CASE("observe: sum_over a node list is the exact sum, the same bits in any 
   CHECK(a == doctest::Approx(double(big + small)).epsilon(1e-15));
 }
 
+TEST_CASE("Solver::damage of a node list is the list's entries of damage(), in the list's order") {
+  Bar b;
+  S s(b.scene, b.law);
+  const auto all = s.damage();
+  std::vector<pdem::index_t> nodes;
+  for (std::size_t i = s.num_nodes(); i-- > 0;)
+    if (i % 3 == 0) nodes.push_back(pdem::index_t(i));
+  const auto some = s.damage(nodes);
+  REQUIRE(some.size() == nodes.size());
+  long differ = 0, cracked = 0;
+  for (std::size_t q = 0; q < nodes.size(); ++q) {
+    differ += some[q] == all[std::size_t(nodes[q])] ? 0 : 1;
+    cracked += some[q] > 0.0 ? 1 : 0;
+  }
+  CHECK(differ == 0);
+  CHECK(cracked > 0);  // the pre-crack damaged some of them
+}
+
 TEST_CASE("observe: broken bonds equal Solver::diagnostics(), for the body and summed over a split of it") {
   Bar b;
   S s(b.scene, b.law);

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <span>
 
 namespace {
 
@@ -76,6 +77,9 @@ std::array<double, 6> uniaxial_stress(const pdem::Scene& sc, pdem::Calibration c
   s.set_displacement([&](const pdem::Vec3d& X) { return pdem::Vec3d(eps * X.x(), 0, 0); });
   i = nearest(s.state(), where);
   const auto sig = s.stress();
+  const pdem::index_t node = pdem::index_t(i);  // the same node's stress, asked of it alone
+  const auto one = s.stress(std::span<const pdem::index_t>(&node, 1));
+  for (std::size_t c = 0; c < 6; ++c) CHECK(one[c].at(0) == sig[c][i]);
   std::array<double, 6> r{};
   for (int c = 0; c < 6; ++c) r[std::size_t(c)] = double(sig[std::size_t(c)][i]) / (E * eps);
   return r;
