@@ -290,6 +290,44 @@ TEST_CASE("distributed restart: the checkpoint written on P ranks is the serial 
   MPI_Comm_free(&sub);
 }
 
+TEST_CASE("distributed checkpoints: io::RunCheckpoint writes rank 0's file alone, the serial state; a failed write "
+          "stops every rank") {
+  const auto [rank, size] = world();
+  CAPTURE(rank);
+  const SharedDir scratch("pdem_distributed_run_checkpoint", rank, size);
+  const auto& dir = scratch.path;
+  S serial = falling_blocks();
+  serial.run(200);
+
+  S s = falling_blocks();
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  s.distribute(pdem::parallel::rcb_across_rows(s, size).owner, comm);
+  const auto mine = dir / ("ck_" + std::to_string(rank) + ".pdem");
+  pdem::io::RunCheckpoint ck("mpi_test", mine, {.every_steps = 100});
+  for (int k = 0; k < 250; ++k) {
+    CHECK_FALSE(ck.before_step(s));
+    s.step();
+  }
+  CHECK(ck.written() == 2);  // steps 100 and 200, on every rank's count
+  MPI_Barrier(MPI_COMM_WORLD);
+  CHECK(std::filesystem::exists(mine) == (rank == 0));
+  S r = falling_blocks();  // rank 0's file holds the serial run's state at step 200
+  pdem::io::RunCheckpoint back("mpi_test", dir / "ck_0.pdem", {}, true);
+  back.resume(r);
+  CHECK(r.step_count() == 200);
+  CHECK(mismatches(r, serial, std::vector<int>(r.num_nodes(), 0), 0) == 0);
+
+  // Rank 0 cannot write (its directory is missing): every rank throws.
+  const auto bad = rank == 0 ? dir / "missing" / "ck.pdem" : dir / ("ck_bad_" + std::to_string(rank) + ".pdem");
+  pdem::io::RunCheckpoint ck2("mpi_test", bad, {.every_steps = 1});
+  s.step();
+  CHECK_THROWS_AS(ck2.before_step(s), pdem::IoError);
+  CHECK_FALSE(std::filesystem::exists(bad));
+  int one = 1, all = 0;  // and the ranks are still in step
+  MPI_Allreduce(&one, &all, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+  CHECK(all == size);
+}
+
 TEST_CASE("distributed energy account: every term is bitwise the serial run's through impact fracture") {
   const auto [rank, size] = world();
   CAPTURE(rank);

@@ -32,6 +32,7 @@
 #include <pdem/io/checkpoint.hpp>
 #include <pdem/io/checkpoint_schedule.hpp>
 #include <pdem/io/detail.hpp>
+#include <pdem/parallel/communicator.hpp>
 #include <pdem/version.hpp>
 
 #include <charconv>
@@ -42,6 +43,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <exception>
 #include <filesystem>
 #include <functional>
 #include <span>
@@ -340,8 +342,10 @@ public:
   /// then writes what it writes at the end and returns exit_status().
   /// In a distributed run (Solver::distribute) the ranks decide together
   /// (one integer reduction a step: a signal or a timer on any rank is
-  /// every rank's), and the state is gathered (Solver::gather_state)
-  /// before it is saved, so every rank writes the serial run's checkpoint.
+  /// every rank's), the state is gathered (Solver::gather_state), and rank
+  /// 0 alone writes its file: the serial run's checkpoint, which resumes on
+  /// any number of ranks. When rank 0 cannot write it, every rank throws
+  /// (pdem::IoError naming the file), none waits.
   template <class S>
   bool before_step(S& s) {
     CheckpointReason why = m_when.due(s.step_count());
@@ -362,8 +366,14 @@ public:
       }
     }
     if (why == CheckpointReason::none) return false;
-    if constexpr (requires { s.gather_state(); })
-      if (s.communicator()) s.gather_state();
+    if constexpr (requires { s.gather_state(); }) {
+      if (auto* comm = s.communicator()) {
+        s.gather_state();
+        save_on_rank0(s, *comm);
+        if (why == CheckpointReason::signal) m_stop_signal = sig;
+        return CheckpointSchedule::stops(why);
+      }
+    }
     save(s);
     if (why == CheckpointReason::signal) m_stop_signal = sig;
     return CheckpointSchedule::stops(why);
@@ -393,6 +403,32 @@ public:
     ++m_written;
   }
 
+private:
+  // A distributed run's save(): rank 0 writes, and tells the others
+  // whether it could (one integer reduction).
+  template <class S>
+  void save_on_rank0(const S& s, parallel::Communicator& comm) {
+    std::int64_t failed[1] = {0};
+    std::exception_ptr error;
+    if (comm.rank() == 0) {
+      try {
+        save(s);
+      } catch (...) {
+        error = std::current_exception();
+        failed[0] = 1;
+      }
+    } else {
+      m_when.written();
+      ++m_written;
+    }
+    comm.allreduce_sum(failed);
+    if (error) std::rethrow_exception(error);
+    if (failed[0] != 0)
+      throw IoError(m_file, "pdem: rank 0 could not write the checkpoint '" + m_file.string() +
+                                "' (its message there says why); this rank stops too");
+  }
+
+public:
   /// After before_step() returned true: 128 + the signal that stopped the
   /// run, or 0 when it stopped at stop_after_steps.
   int exit_status() const noexcept { return m_stop_signal ? 128 + m_stop_signal : 0; }
