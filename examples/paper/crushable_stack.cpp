@@ -372,45 +372,47 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   }
   snapshot("final", "damage at the end of the run");
 
-  // The state just before the first crack: the paper's Figure 8.
-  const double su = o.run.mat.sigma_u;
-  char t1[128];
-  std::snprintf(t1, sizeof t1, "sigma_xx before the first crack (%.2f mm; the paper's sigma_y) [kPa]", 1e3 * before_disp);
-  auto kpa = [](io::Section sec) {
-    for (double& v : sec.value) v *= 1e-3;
-    return sec;
-  };
-  io::write_section_png(out / "sigma_xx_before_crack.png", kpa(before_xx), t1, "sigma_xx [kPa]", -1e-3 * su, 1e-3 * su, h);
-  std::snprintf(t1, sizeof t1, "sigma_yy (along the disc axis) before the first crack (%.2f mm) [kPa]", 1e3 * before_disp);
-  io::write_section_png(out / "sigma_yy_before_crack.png", kpa(before_yy), t1, "sigma_yy [kPa]", -1e-3 * su, 1e-3 * su, h);
-  std::snprintf(t1, sizeof t1, "damage before the first crack (%.2f mm)", 1e3 * before_disp);
-  io::write_section_png(out / "damage_before_crack.png", before_phi, t1, "damage [-]", 0.0, 1.0, h);
+  if (ranks().writes_images()) {  // under mpirun: rank 0 draws the images
+    // The state just before the first crack: the paper's Figure 8.
+    const double su = o.run.mat.sigma_u;
+    char t1[128];
+    std::snprintf(t1, sizeof t1, "sigma_xx before the first crack (%.2f mm; the paper's sigma_y) [kPa]", 1e3 * before_disp);
+    auto kpa = [](io::Section sec) {
+      for (double& v : sec.value) v *= 1e-3;
+      return sec;
+    };
+    io::write_section_png(out / "sigma_xx_before_crack.png", kpa(before_xx), t1, "sigma_xx [kPa]", -1e-3 * su, 1e-3 * su, h);
+    std::snprintf(t1, sizeof t1, "sigma_yy (along the disc axis) before the first crack (%.2f mm) [kPa]", 1e3 * before_disp);
+    io::write_section_png(out / "sigma_yy_before_crack.png", kpa(before_yy), t1, "sigma_yy [kPa]", -1e-3 * su, 1e-3 * su, h);
+    std::snprintf(t1, sizeof t1, "damage before the first crack (%.2f mm)", 1e3 * before_disp);
+    io::write_section_png(out / "damage_before_crack.png", before_phi, t1, "damage [-]", 0.0, 1.0, h);
 
-  io::PlotOptions po;
-  char title[160];
-  std::snprintf(title, sizeof title, "Three crushable discs, resolution %d (h = %.3g mm)", g.resolution, 1e3 * h);
-  po.title = title;
-  po.x_label = "top wall displacement [mm]";
-  po.x_scale = 1e3;
-  po.y_label = "wall force [N]";
-  io::plot_png(out / "wall_force.csv",
-               std::vector<io::CsvCurve>{{"wall_displacement_m", "top_wall_force_N", "top wall", "lines", {}},
-                                         {"wall_displacement_m", "bottom_wall_force_N", "bottom wall", "lines", {}}},
-               out / "wall_force.png", po);
-  io::PlotOptions pd;
-  pd.title = "Broken-bond fraction of each disc (whole disc, and its core: the middle half, dashed)";
-  pd.x_label = "top wall displacement [mm]";
-  pd.x_scale = 1e3;
-  pd.y_label = "broken bonds [%]";
-  pd.y_scale = 100.0;
-  std::vector<io::CsvCurve> dc;
-  for (std::size_t b = 0; b < nb; ++b)  // one colour per disc: solid whole disc, dashed core
-    dc.push_back({"wall_displacement_m", "broken_fraction_" + bodies[b].name, bodies[b].name,
-                  "lines lc " + std::to_string(b + 1), {}});
-  for (std::size_t b = 0; b < nb; ++b)
-    dc.push_back({"wall_displacement_m", "core_broken_fraction_" + bodies[b].name, bodies[b].name + " (core)",
-                  "lines dt 2 lc " + std::to_string(b + 1), {}});
-  io::plot_png(out / "wall_force.csv", dc, out / "damage_per_object.png", pd);
+    io::PlotOptions po;
+    char title[160];
+    std::snprintf(title, sizeof title, "Three crushable discs, resolution %d (h = %.3g mm)", g.resolution, 1e3 * h);
+    po.title = title;
+    po.x_label = "top wall displacement [mm]";
+    po.x_scale = 1e3;
+    po.y_label = "wall force [N]";
+    io::plot_png(out / "wall_force.csv",
+                 std::vector<io::CsvCurve>{{"wall_displacement_m", "top_wall_force_N", "top wall", "lines", {}},
+                                           {"wall_displacement_m", "bottom_wall_force_N", "bottom wall", "lines", {}}},
+                 out / "wall_force.png", po);
+    io::PlotOptions pd;
+    pd.title = "Broken-bond fraction of each disc (whole disc, and its core: the middle half, dashed)";
+    pd.x_label = "top wall displacement [mm]";
+    pd.x_scale = 1e3;
+    pd.y_label = "broken bonds [%]";
+    pd.y_scale = 100.0;
+    std::vector<io::CsvCurve> dc;
+    for (std::size_t b = 0; b < nb; ++b)  // one colour per disc: solid whole disc, dashed core
+      dc.push_back({"wall_displacement_m", "broken_fraction_" + bodies[b].name, bodies[b].name,
+                    "lines lc " + std::to_string(b + 1), {}});
+    for (std::size_t b = 0; b < nb; ++b)
+      dc.push_back({"wall_displacement_m", "core_broken_fraction_" + bodies[b].name, bodies[b].name + " (core)",
+                    "lines dt 2 lc " + std::to_string(b + 1), {}});
+    io::plot_png(out / "wall_force.csv", dc, out / "damage_per_object.png", pd);
+  }
 
   write_summary("completed");
   std::printf("crushable_stack: first crack: %s disc at %.2f mm; order:",

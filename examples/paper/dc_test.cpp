@@ -365,27 +365,27 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   }
   if (peak_pending) write_peak();
   snapshot("final", "damage at the end of the run");
-  {
+  if (ranks().writes_images()) {  // under mpirun: rank 0 draws the images
     char t[96];
     std::snprintf(t, sizeof t, "damage at the peak (%.3f %% axial strain)", 100.0 * peak_snap_strain);
     io::write_section_png(out / "damage_peak.png", peak_section, t, "damage [-]", 0.0, 1.0, h);
     std::snprintf(t, sizeof t, "mean bond softening d at the peak (%.3f %% axial strain)", 100.0 * peak_snap_strain);
     io::write_section_png(out / "softening_peak.png", peak_softening, t, "mean bond damage d [-]", 0.0, 1.0, h);
-  }
 
-  io::PlotOptions po;
-  char title[160];
-  std::snprintf(title, sizeof title, "DC test, resolution %d (h = %.3g mm): peak %.2f kPa at %.2f %%", g.resolution,
-                1e3 * h, 1e-3 * peak, 100.0 * peak_strain);
-  po.title = title;
-  po.x_label = "axial strain [%]";
-  po.x_scale = 100.0;
-  po.y_label = "tensile stress 2P/(pi D t) [kPa]";
-  po.y_scale = 1e-3;
-  po.band = io::HorizontalBand{12.0, 15.0, "experiments: tensile strength 12-15 kPa (paper)"};
-  io::plot_png(out / "stress_strain.csv",
-               std::vector<io::CsvCurve>{{"axial_strain", "tensile_stress_Pa", "pdem PD-DEM", "lines", {}}},
-               out / "stress_strain.png", po);
+    io::PlotOptions po;
+    char title[160];
+    std::snprintf(title, sizeof title, "DC test, resolution %d (h = %.3g mm): peak %.2f kPa at %.2f %%", g.resolution,
+                  1e3 * h, 1e-3 * peak, 100.0 * peak_strain);
+    po.title = title;
+    po.x_label = "axial strain [%]";
+    po.x_scale = 100.0;
+    po.y_label = "tensile stress 2P/(pi D t) [kPa]";
+    po.y_scale = 1e-3;
+    po.band = io::HorizontalBand{12.0, 15.0, "experiments: tensile strength 12-15 kPa (paper)"};
+    io::plot_png(out / "stress_strain.csv",
+                 std::vector<io::CsvCurve>{{"axial_strain", "tensile_stress_Pa", "pdem PD-DEM", "lines", {}}},
+                 out / "stress_strain.png", po);
+  }
 
   const double wall_s = clock.now();
   write_summary("completed");

@@ -4,6 +4,7 @@
 /// snapshot.
 
 #include "json.hpp"
+#include "ranks.hpp"
 
 #include <pdem/io/recorder.hpp>
 #include <pdem/io/section.hpp>
@@ -23,19 +24,20 @@ namespace pdem::examples {
 template <class S>
 Json damage_snapshot(io::Recorder<S>& rec, const S& s, const std::filesystem::path& out, const std::string& tag,
                      const std::string& title, const std::vector<std::size_t>& nodes, const io::Window& frame, double h) {
-  const auto file = rec.snapshot(tag);
+  const bool writes = ranks().writes_images();  // under mpirun: rank 0 writes the files
   const auto png = out / ("damage_" + tag + ".png");
-  io::write_section_png(png, io::take_section(s, nodes, s.damage(), frame), title, "damage [-]", 0.0, 1.0, h);
   const auto soft_png = out / ("softening_" + tag + ".png");
-  io::write_section_png(soft_png, io::take_section(s, nodes, observe::mean_bond_damage(s), frame),
-                        "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0, h);
   Json e = Json::object();
   e["tag"] = tag;
   e["time_s"] = s.time();
   e["step"] = s.step_count();
-  e["vtu"] = file.filename().string();
+  e["vtu"] = writes ? rec.snapshot(tag).filename().string() : std::string();
   e["png"] = png.filename().string();
   e["png_softening"] = soft_png.filename().string();
+  if (!writes) return e;
+  io::write_section_png(png, io::take_section(s, nodes, s.damage(), frame), title, "damage [-]", 0.0, 1.0, h);
+  io::write_section_png(soft_png, io::take_section(s, nodes, observe::mean_bond_damage(s), frame),
+                        "mean bond softening d, " + title.substr(title.find(' ') + 1), "mean bond damage d [-]", 0.0, 1.0, h);
   return e;
 }
 
@@ -45,6 +47,7 @@ Json damage_snapshot(io::Recorder<S>& rec, const S& s, const std::filesystem::pa
 template <class S>
 std::filesystem::path replace_snapshot(const S& s, const std::filesystem::path& dir, const std::string& name,
                                        const std::string& tag) {
+  if (!ranks().writes_images()) return {};  // under mpirun: rank 0 writes it
   io::Recorder<S> r(s, dir, name);  // starts name.pvd afresh
   return r.snapshot(tag);
 }

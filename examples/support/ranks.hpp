@@ -84,6 +84,10 @@ public:
   int rank() const noexcept { return m_rank; }
   int size() const noexcept { return m_size; }
   bool distributed() const noexcept { return m_size > 1; }
+  /// Whether this rank writes the files that no other output depends on
+  /// (VTU frames, PNG images): rank 0. The other ranks skip them, their
+  /// copies would go to the scratch directory unread.
+  bool writes_images() const noexcept { return m_rank == 0; }
 
   /// Rank 0: `prepare(out)` (pdem::examples::prepare_output_dir: creates
   /// `out` and probes it); another rank: its scratch directory for the same
