@@ -14,6 +14,7 @@
 #include <pdem/errors.hpp>
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/velocity_verlet.hpp>
+#include <pdem/observe/observables.hpp>
 #include <pdem/parallel/communicator.hpp>
 #include <pdem/parallel/halo.hpp>
 #include <pdem/scene/scene.hpp>
@@ -558,11 +559,8 @@ public:
     Diagnostics d;
     d.step = m_step;
     d.time = m_time;
-    const std::size_t n = m_state.size();
-    const std::uint8_t* own = m_dist.comm && !m_owned.empty() ? m_owned.data() : nullptr;
     auto e = detail::exact_sums<2>(
-        n, [own](std::size_t i) { return !own || own[i]; },
-        [&](std::size_t i, std::array<double, 2>& acc) {
+        m_state.size(), observe::detail::mine(*this), [&](std::size_t i, std::array<double, 2>& acc) {
           const double vx = m_state.v.x[i], vy = m_state.v.y[i], vz = m_state.v.z[i];
           acc[0] = 0.5 * double(m_state.mass[i]) * (vx * vx + vy * vy + vz * vz);
           if constexpr (Contact::enabled) acc[1] = m_contact.rotational_energy_of(m_state, i);
@@ -572,16 +570,7 @@ public:
     d.rotational = kr[1];
     d.elastic = elastic_energy();
     d.bonds = (long long)m_fam.num_bonds();
-    std::int64_t broken[1] = {0};
-    long long b = 0;
-#pragma omp parallel for if (n > detail::omp_min_items) reduction(+ : b) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      if (own && !own[i]) continue;
-      for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) b += Law::is_broken(m_hist[std::size_t(k)]) ? 1 : 0;
-    }
-    broken[0] = b;
-    if (m_dist.comm) m_dist.comm->allreduce_sum(broken);
-    d.broken_bonds = (long long)broken[0];
+    d.broken_bonds = observe::broken_bonds(*this);
     return d;
   }
 
