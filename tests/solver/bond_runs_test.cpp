@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstring>
 #include <set>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -241,6 +242,27 @@ TEST_CASE_TEMPLATE("bond runs: forces, histories and intact counts are bitwise a
   CHECK(same_bits(s.state().f.y, ref.fy));
   CHECK(same_bits(s.state().f.z, ref.fz));
   CHECK(same_bits(s.intact_bonds(), ref.intact));
+
+  // An evaluation reads the histories the one before it changed: the loop
+  // keeps its own copy in slot order, written back run by run. Between the
+  // two, nothing touches the histories from outside (the mutable
+  // bond_history() would make the loop gather its copy afresh). Loading
+  // then unloading: a softened bond whose new damage was lost would take
+  // the wrong secant on the way back (on the way out the envelope's force
+  // does not depend on d). A run's bonds share one lattice offset m, and a
+  // stretch e along x gives them about e m_x^2 / |m|^2: each step out
+  // carries another offset past s1.
+  for (int k = 0; k < 6; ++k) {
+    stretch_more(s, k % 2 == 0 ? 0.004 : -0.003);
+    const auto refk = plain_loop<Law>(s, false);
+    s.compute_forces();
+    const auto& cs = std::as_const(s);
+    CHECK(same_bits(cs.bond_history(), refk.hist));
+    CHECK(same_bits(cs.state().f.x, refk.fx));
+    CHECK(same_bits(cs.state().f.y, refk.fy));
+    CHECK(same_bits(cs.state().f.z, refk.fz));
+    CHECK(same_bits(cs.intact_bonds(), refk.intact));
+  }
 
   // History set from outside (bond_history()): every third bond broken.
   auto& hist = s.bond_history();
