@@ -399,11 +399,15 @@ public:
     }
     for (const auto& k : m_kept) k.save(r);
     save_checkpoint(s, m_file, detail::wrap_run_record(r));
+    count_written();
+  }
+
+private:
+  void count_written() {
     m_when.written();
     ++m_written;
   }
 
-private:
   // A distributed run's save(): rank 0 writes, and tells the others
   // whether it could (one integer reduction).
   template <class S>
@@ -418,8 +422,7 @@ private:
         failed[0] = 1;
       }
     } else {
-      m_when.written();
-      ++m_written;
+      count_written();  // (rank 0's save() counted its own)
     }
     comm.allreduce_sum(failed);
     if (error) std::rethrow_exception(error);
