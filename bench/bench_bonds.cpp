@@ -1,7 +1,8 @@
 // Bond-force step on the DC (Brazilian) specimen at the paper's resolution
 // (docs/model.md 5.1: cylinder D = 50 mm, t = 25 mm along y, h = D/64, delta = 3h:
 // about 103,000 nodes and 11.7 million directed bonds), for PMB and the
-// bilinear law, float and double, 1 and 2 threads.
+// bilinear law, float and double, 1 and 2 threads; the bilinear law also on
+// a disc with a band of softened bonds (BondForcesSoftened).
 //
 // Reports directed bond updates per second ("bond_updates/s") and the bond
 // storage per directed bond ("bytes/bond"). The displacement is a small
@@ -136,12 +137,12 @@ private:
   T m_cv = 0;
 };
 
-template <class Law>
-void BM_BondForces(benchmark::State& state) {
-  using T = typename Law::scalar_type;
-  set_threads(int(state.range(0)));
-  auto& s = dc_solver<Law>();
-  s.compute_forces();  // warm the caches (and the threads); chooses the bond loads
+// Times s.compute_forces() and, alternately in the same iterations, the
+// plain loop on the same families: the counters of BM_BondForces.
+template <class S>
+void time_against_plain(benchmark::State& state, S& s) {
+  using T = typename S::scalar_type;
+  s.compute_forces();  // warm the caches (and the threads)
   PlainLoop<T> plain(s);
   plain.run();
   double pdem_seconds = 0.0, plain_seconds = 0.0;
@@ -164,6 +165,38 @@ void BM_BondForces(benchmark::State& state) {
   state.counters["bytes/bond"] = s.bond_bytes_per_bond();
   state.counters["nodes"] = double(s.num_nodes());
   state.counters["bonds"] = bonds;
+}
+
+template <class Law>
+void BM_BondForces(benchmark::State& state) {
+  set_threads(int(state.range(0)));
+  time_against_plain(state, dc_solver<Law>());
+  set_threads(2);
+}
+
+// The bilinear law on a softened disc: the bonds of the nodes in a band
+// |x| < 0.07 D across the loaded diameter (16 % of the bonds; a DC run at
+// h = D/40 has 14 % of its bonds damaged after its peak) carry damage 0.3;
+// the rest are intact. Every lattice row crosses the band. Against
+// BondForces/Bilinear: what damage costs the loop (docs/performance.md).
+template <class Law>
+void BM_BondForcesSoftened(benchmark::State& state) {
+  set_threads(int(state.range(0)));
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  const pdem::Scene scene = dc_scene();
+  pdem::Solver<Law> s(scene, make_law<Law>(pdem::Horizon(scene.h(), 3.0)), cfg);
+  s.set_displacement([](const pdem::Vec3d& X) { return pdem::Vec3d(1e-4 * X.x(), 0, 0); });
+  auto& hist = s.bond_history();
+  const auto& off = s.families().offsets;
+  std::size_t softened = 0;
+  for (std::size_t i = 0; i < s.num_nodes(); ++i) {
+    if (std::abs(double(s.state().X.x[i])) >= 0.07 * kD) continue;
+    for (auto k = off[i]; k < off[i + 1]; ++k) hist[std::size_t(k)] = 0.3f;
+    softened += std::size_t(off[i + 1] - off[i]);
+  }
+  time_against_plain(state, s);
+  state.counters["softened"] = double(softened) / double(s.num_bonds());
   set_threads(2);
 }
 
@@ -204,5 +237,8 @@ BENCHMARK(BM_BondForces<pdem::Pmb<double>>)->Name("BondForces/PMB/double")->ArgN
 BENCHMARK(BM_BondForces<pdem::Pmb<float>>)->Name("BondForces/PMB/float")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BondForces<pdem::BilinearSoftening<double>>)->Name("BondForces/Bilinear/double")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BondForces<pdem::BilinearSoftening<float>>)->Name("BondForces/Bilinear/float")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+BENCHMARK(BM_BondForcesSoftened<pdem::BilinearSoftening<double>>)->Name("BondForcesSoftened/Bilinear/double")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BondForcesSoftened<pdem::BilinearSoftening<float>>)->Name("BondForcesSoftened/Bilinear/float")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
