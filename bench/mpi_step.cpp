@@ -41,6 +41,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -72,8 +73,10 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
   const auto& y = s.state().X.y;
   const auto& z = s.state().X.z;
   const auto part = pdem::parallel::rcb_across_rows(s, size);
-  const auto plan = pdem::parallel::bond_halo(fam, part.owner, size);
-  pdem::mpi::HaloExchange ex(plan, rank, MPI_COMM_WORLD);
+  // Bond-only runs exchange the bond ghosts here (HaloExchange); contact
+  // runs leave every exchange to distribute()'s Communicator.
+  std::optional<pdem::mpi::HaloExchange> ex;
+  if (!contact) ex.emplace(pdem::parallel::bond_halo(fam, part.owner, size), rank, MPI_COMM_WORLD);
   pdem::mpi::Communicator comm(MPI_COMM_WORLD);
   std::vector<std::uint8_t> own(n);
   for (std::size_t i = 0; i < n; ++i) own[i] = part.owner[i] == rank ? 1 : 0;
@@ -102,13 +105,14 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
     if (size == 1 || contact) return;  // distribute() exchanges by itself
     const auto t0 = std::chrono::steady_clock::now();
     auto& u = s.state().u;
-    ex.exchange(u.x, u.y, u.z);  // one message per neighbour
+    ex->exchange(u.x, u.y, u.z);  // one message per neighbour
     comm_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   s.step_with(refresh);  // first evaluation outside the timing
   comm_s = 0.0;
   const double comm0 = comm.seconds(), p2p0 = comm.exchange_seconds();
-  const std::size_t bytes0 = ex.bytes_sent() + comm.bytes_sent();
+  auto bytes_sent = [&] { return (ex ? ex->bytes_sent() : std::size_t(0)) + comm.bytes_sent(); };
+  const std::size_t bytes0 = bytes_sent();
   MPI_Barrier(MPI_COMM_WORLD);
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) s.step_with(refresh);
@@ -116,7 +120,7 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
   comm_s += comm.seconds() - comm0;
   const double p2p_s = comm.exchange_seconds() - p2p0;
   double sec_max = 0.0, comm_max = 0.0, p2p_max = 0.0, bytes_sum = 0.0;
-  const double bytes = double(ex.bytes_sent() + comm.bytes_sent() - bytes0);
+  const double bytes = double(bytes_sent() - bytes0);
   long rows_sum = 0;
   // One migration (distributed contact runs): the whole state gathered,
   // a new bisection at the current positions and live work, new halos.
