@@ -1364,6 +1364,17 @@ private:
         for (index_t i = R.row_begin[r]; i < R.row_begin[r + 1]; ++i)
           if (m_owned[std::size_t(i)]) m_row_active[r] = 1;
     }
+    // The integrator advances the owned nodes alone (NodeState::spans):
+    // the others' state here is refreshed from their owners where it is
+    // read (the ghosts before each force evaluation, every node in
+    // gather_state()), so integrating them would be wasted work that grows
+    // with the whole scene instead of this rank's part.
+    m_state.spans.clear();
+    for (std::size_t i = 0; i < m_owned.size(); ++i) {
+      if (!m_owned[i]) continue;
+      if (!m_state.spans.empty() && m_state.spans.back() == index_t(i)) m_state.spans.back() = index_t(i + 1);
+      else m_state.spans.insert(m_state.spans.end(), {index_t(i), index_t(i + 1)});
+    }
     // The forces already evaluated stay valid for the owned nodes (a run
     // resumed from a checkpoint goes on with its saved forces, bitwise).
   }

@@ -149,3 +149,87 @@ TEST_CASE("Verlet: prescribed dofs move at their velocity regardless of force an
   CHECK(o.s.u.y[0] == doctest::Approx(o.s.u.y[1]).epsilon(1e-12));
   CHECK(std::abs(o.s.u.y[0]) <= 0.0101);
 }
+
+TEST_CASE_TEMPLATE("Verlet: one kick and drift of many nodes follow the definition dof by dof, prescribed ones "
+                   "wherever they lie (blocks of 8 flags and the tail)",
+                   T, float, double) {
+  const std::size_t n = 37;  // four blocks of 8 flags and a tail of 5
+  pdem::NodeState<T> s;
+  s.resize(n);
+  s.gravity[1] = T(-9.81);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.mass[i] = T(1.0 + 0.1 * double(i));
+    s.inv_mass[i] = T(1) / s.mass[i];
+    for (int c = 0; c < 3; ++c) {
+      s.v[c][i] = T(0.01 * double(i) - 0.2 * c);
+      s.f[c][i] = T(std::sin(double(3 * i + c)));
+      s.u[c][i] = T(1e-3 * double(c + 1));
+      s.v_fix[c][i] = T(100.0 + double(i) + 0.5 * c);
+    }
+  }
+  for (std::size_t i : {3u, 8u, 9u, 23u, 33u, 36u}) s.fix[i] = std::uint8_t(i % 7 + 1);  // every bit pattern
+  pdem::NodeState<T> want = s;
+  const T h = T(2.5e-4), dt = T(5e-4);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const bool fixed = (want.fix[i] >> c) & 1u;
+      want.v[c][i] = fixed ? want.v_fix[c][i] : want.v[c][i] + h * (want.f[c][i] * want.inv_mass[i] + want.gravity[c]);
+      want.u[c][i] = want.u[c][i] + dt * want.v[c][i];
+    }
+  pdem::VelocityVerlet::kick(s, h);
+  pdem::VelocityVerlet::drift(s, dt);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      CAPTURE(i);
+      CAPTURE(c);
+      CHECK(s.v[c][i] == doctest::Approx(double(want.v[c][i])).epsilon(1e-6));
+      CHECK(s.u[c][i] == doctest::Approx(double(want.u[c][i])).epsilon(1e-6));
+      if ((s.fix[i] >> c) & 1u) CHECK(s.v[c][i] == s.v_fix[c][i]);  // exactly
+    }
+}
+
+TEST_CASE("Verlet: NodeState::spans advance their nodes exactly as a whole-state step does, and no other") {
+  const std::size_t n = 9000;  // above the threads' threshold: the spans run in parallel
+  pdem::NodeState<double> all;
+  all.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    all.mass[i] = 2.0;
+    all.inv_mass[i] = 0.5;
+    for (int c = 0; c < 3; ++c) {
+      all.v[c][i] = std::cos(double(i + c));
+      all.f[c][i] = std::sin(double(7 * i + c));
+    }
+  }
+  all.fix[100] = pdem::dof_all;
+  all.fix[5000] = pdem::dof_y;
+  pdem::NodeState<double> part = all;
+  part.spans = {0, 1000, 4990, 5011, 8999, 9000};
+  CHECK(part.integrated() == 1000 + 21 + 1);
+  const pdem::VelocityVerlet vv;
+  for (int k = 0; k < 3; ++k) {
+    vv.before_force(all, 1e-3);
+    vv.after_force(all, 1e-3);
+    vv.before_force(part, 1e-3);
+    vv.after_force(part, 1e-3);
+  }
+  const pdem::NodeState<double> start = [&] {
+    pdem::NodeState<double> s0;
+    s0.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) s0.v[c][i] = std::cos(double(i + c));
+    return s0;
+  }();
+  auto in_spans = [&](std::size_t i) { return i < 1000 || (i >= 4990 && i < 5011) || i == 8999; };
+  std::size_t same = 0, untouched = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool eq = true, old = true;
+    for (int c = 0; c < 3; ++c) {
+      eq = eq && part.v[c][i] == all.v[c][i] && part.u[c][i] == all.u[c][i];
+      old = old && part.v[c][i] == start.v[c][i] && part.u[c][i] == 0.0;
+    }
+    if (in_spans(i)) same += eq ? 1 : 0;
+    else untouched += old ? 1 : 0;
+  }
+  CHECK(same == 1022);
+  CHECK(untouched == n - 1022);
+}

@@ -30,8 +30,22 @@ struct NodeState {
   std::vector<std::uint8_t> fix;    ///< prescribed dofs (Dof bits); 0 = free
   Field3<T> v_fix;                  ///< prescribed velocity of the fixed dofs [m/s]
   T gravity[3] = {T(0), T(0), T(0)};  ///< gravitational acceleration [m/s^2]
+  /// The nodes the integrator advances, as ranges [spans[2k], spans[2k+1])
+  /// ascending; empty: every node. A distributed run sets them to this
+  /// rank's own nodes (Solver::distribute, Solver::set_owned_nodes): the
+  /// others' state here is not read, or is refreshed from their owners
+  /// where it is (ghosts, Solver::gather_state). VelocityVerlet's kicks and
+  /// drift honour them.
+  std::vector<index_t> spans;
 
   std::size_t size() const noexcept { return mass.size(); }
+  /// Nodes the integrator advances: size(), or those of `spans`.
+  std::size_t integrated() const noexcept {
+    if (spans.empty()) return size();
+    std::size_t m = 0;
+    for (std::size_t k = 0; k + 1 < spans.size(); k += 2) m += std::size_t(spans[k + 1] - spans[k]);
+    return m;
+  }
 
   void resize(std::size_t n) {
     X.resize(n);

@@ -6,8 +6,10 @@
 #include <pdem/integrate/node_state.hpp>
 #include <pdem/integrate/rotation.hpp>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 namespace pdem {
 
@@ -60,42 +62,89 @@ struct VelocityVerlet {
 
   /// v += h accel(a, v) per dof, with a = f/m + g and v the velocity before
   /// the kick (a damped kick: LocalDampingVerlet); prescribed dofs are set
-  /// to their velocity.
+  /// to their velocity. The nodes of NodeState::spans only, when set.
   template <class T, class Accel>
   static void kick_with(NodeState<T>& s, T h, Accel&& accel) {
-    const std::size_t n = s.size();
-    for (int c = 0; c < 3; ++c) {
-      T* __restrict v = s.v[c].data();
-      const T* __restrict f = s.f[c].data();
+    const T gx = s.gravity[0], gy = s.gravity[1], gz = s.gravity[2];
+    // The three components in one pass (inv_mass read once), then the
+    // prescribed dofs overwritten: the same bits as a select per dof, in
+    // about two thirds of the memory traffic.
+    for_nodes(s, [&](std::size_t b, std::size_t e) {
+      T* __restrict vx = s.v.x.data();
+      T* __restrict vy = s.v.y.data();
+      T* __restrict vz = s.v.z.data();
+      const T* __restrict fx = s.f.x.data();
+      const T* __restrict fy = s.f.y.data();
+      const T* __restrict fz = s.f.z.data();
       const T* __restrict im = s.inv_mass.data();
-      const T* __restrict vf = s.v_fix[c].data();
-      const std::uint8_t* __restrict fix = s.fix.data();
-      const T g = s.gravity[c];
-      const std::uint8_t bit = std::uint8_t(1u << c);
-#pragma omp parallel for simd if (n > detail::omp_min_items) schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        const T nv = v[i] + h * accel(f[i] * im[i] + g, v[i]);
-        v[i] = (fix[i] & bit) ? vf[i] : nv;
+#pragma omp simd
+      for (std::size_t i = b; i < e; ++i) {
+        const T m = im[i];
+        vx[i] = vx[i] + h * accel(fx[i] * m + gx, vx[i]);
+        vy[i] = vy[i] + h * accel(fy[i] * m + gy, vy[i]);
+        vz[i] = vz[i] + h * accel(fz[i] * m + gz, vz[i]);
       }
-    }
+      prescribe(s, b, e);
+    });
   }
 
-  /// u += dt v.
+  /// u += dt v (the nodes of NodeState::spans only, when set).
   template <class T>
   static void drift(NodeState<T>& s, T dt) {
-    const std::size_t n = s.size();
-    T* __restrict ux = s.u.x.data();
-    T* __restrict uy = s.u.y.data();
-    T* __restrict uz = s.u.z.data();
-    const T* __restrict vx = s.v.x.data();
-    const T* __restrict vy = s.v.y.data();
-    const T* __restrict vz = s.v.z.data();
-#pragma omp parallel for simd if (n > detail::omp_min_items) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      ux[i] += dt * vx[i];
-      uy[i] += dt * vy[i];
-      uz[i] += dt * vz[i];
+    for_nodes(s, [&](std::size_t b, std::size_t e) {
+      T* __restrict ux = s.u.x.data();
+      T* __restrict uy = s.u.y.data();
+      T* __restrict uz = s.u.z.data();
+      const T* __restrict vx = s.v.x.data();
+      const T* __restrict vy = s.v.y.data();
+      const T* __restrict vz = s.v.z.data();
+#pragma omp simd
+      for (std::size_t i = b; i < e; ++i) {
+        ux[i] += dt * vx[i];
+        uy[i] += dt * vy[i];
+        uz[i] += dt * vz[i];
+      }
+    });
+  }
+
+  /// f(b, e) over the integrated nodes [b, e), in parallel: blocks of
+  /// every node, or NodeState::spans. Each node is its own item, so the
+  /// results do not depend on the blocks or the thread count.
+  template <class T, class F>
+  static void for_nodes(const NodeState<T>& s, F&& f) {
+    if (s.spans.empty()) {
+      constexpr std::size_t B = 4096;
+      const std::size_t n = s.size(), nb = (n + B - 1) / B;
+#pragma omp parallel for if (n > detail::omp_min_items) schedule(static)
+      for (std::size_t k = 0; k < nb; ++k) f(k * B, std::min(n, (k + 1) * B));
+      return;
     }
+    const std::size_t m = s.spans.size() / 2;
+    const std::size_t items = s.integrated();
+#pragma omp parallel for if (items > detail::omp_min_items) schedule(static)
+    for (std::size_t k = 0; k < m; ++k) f(std::size_t(s.spans[2 * k]), std::size_t(s.spans[2 * k + 1]));
+  }
+
+private:
+  // The prescribed dofs of [b, e) take their velocity; the flags are
+  // scanned 8 at a time (most nodes are free).
+  template <class T>
+  static void prescribe(NodeState<T>& s, std::size_t b, std::size_t e) {
+    const std::uint8_t* fix = s.fix.data();
+    std::size_t i = b;
+    auto one = [&](std::size_t q) {
+      const unsigned bits = fix[q];
+      if (bits & dof_x) s.v.x[q] = s.v_fix.x[q];
+      if (bits & dof_y) s.v.y[q] = s.v_fix.y[q];
+      if (bits & dof_z) s.v.z[q] = s.v_fix.z[q];
+    };
+    for (; i + 8 <= e; i += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, fix + i, 8);
+      if (w == 0) continue;
+      for (std::size_t q = i; q < i + 8; ++q) one(q);
+    }
+    for (; i < e; ++i) one(i);
   }
 };
 
