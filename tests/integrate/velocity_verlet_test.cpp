@@ -202,6 +202,7 @@ TEST_CASE("Verlet: NodeState::spans advance their nodes exactly as a whole-state
   }
   all.fix[100] = pdem::dof_all;
   all.fix[5000] = pdem::dof_y;
+  const pdem::NodeState<double> start = all;
   pdem::NodeState<double> part = all;
   part.spans = {0, 1000, 4990, 5011, 8999, 9000};
   CHECK(part.integrated() == 1000 + 21 + 1);
@@ -212,20 +213,13 @@ TEST_CASE("Verlet: NodeState::spans advance their nodes exactly as a whole-state
     vv.before_force(part, 1e-3);
     vv.after_force(part, 1e-3);
   }
-  const pdem::NodeState<double> start = [&] {
-    pdem::NodeState<double> s0;
-    s0.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int c = 0; c < 3; ++c) s0.v[c][i] = std::cos(double(i + c));
-    return s0;
-  }();
   auto in_spans = [&](std::size_t i) { return i < 1000 || (i >= 4990 && i < 5011) || i == 8999; };
   std::size_t same = 0, untouched = 0;
   for (std::size_t i = 0; i < n; ++i) {
     bool eq = true, old = true;
     for (int c = 0; c < 3; ++c) {
       eq = eq && part.v[c][i] == all.v[c][i] && part.u[c][i] == all.u[c][i];
-      old = old && part.v[c][i] == start.v[c][i] && part.u[c][i] == 0.0;
+      old = old && part.v[c][i] == start.v[c][i] && part.u[c][i] == start.u[c][i];
     }
     if (in_spans(i)) same += eq ? 1 : 0;
     else untouched += old ? 1 : 0;
