@@ -7,6 +7,7 @@
 // -march=native under PDEM_NATIVE), as the benchmarks are, so that the
 // vector loops are the ones compared. (The bond loop has one variant, with
 // no indexed loads: tests/solver/bond_runs_test.cpp.)
+#include "../scoped_env.hpp"
 #include "../thread_count.hpp"
 
 #include <pdem/pdem.hpp>
@@ -24,22 +25,7 @@ namespace {
 using pdem::Vec3d;
 constexpr double h = 1e-3;
 
-// Sets an environment variable for one scope.
-struct Env {
-  Env(const char* name, const char* v) : m_name(name) { set(v); }
-  ~Env() { set(nullptr); }
-  Env(const Env&) = delete;
-  Env& operator=(const Env&) = delete;
-  void set(const char* v) const {
-#if defined(_WIN32)
-    _putenv_s(m_name, v ? v : "");
-#else
-    if (v) setenv(m_name, v, 1);
-    else unsetenv(m_name);
-#endif
-  }
-  const char* m_name;
-};
+using Env = pdem::test::ScopedEnv;
 
 template <class V>
 bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
