@@ -62,7 +62,11 @@ struct BondTrial {
 /// trial in its vector lanes and commit only for the rare bonds that break
 /// or soften: a law whose history update is costly (a division, say) pays
 /// for it only there. BilinearSoftening has both; Pmb, whose update is one
-/// OR, does not (the split's buffers cost it 5 % in double).
+/// OR, does not (the split's buffers cost it 5 % in double). Where runs go
+/// in whole blocks (Solver::bond_blocks), trial also runs on the lanes past
+/// a run's end, on other bonds' stretches and histories, and its result is
+/// discarded: it must give a finite force for any finite stretch and
+/// stored history.
 template <class L>
 concept BondLawWithTrial = BondLaw<L> && requires(const L& law, typename L::scalar_type s,
                                                   typename L::history_type& h, typename L::history_type hc) {

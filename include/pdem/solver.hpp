@@ -881,6 +881,15 @@ public:
   /// bond runs, detail/bond_runs.hpp) or "general" (a point set off the
   /// lattice: a loop over the CSR rows that reads X_j).
   const char* bond_loop() const noexcept { return m_lattice ? "runs" : "general"; }
+  /// Whether the loop over bond runs walks each run in whole blocks of 16
+  /// lanes, the lanes past a run's end adding nothing (true), or exactly,
+  /// with the compiler's remainder loops (false): the same bits either way,
+  /// at different speeds (docs/performance.md, "Runs in whole blocks").
+  /// Blocks are for laws with a trial (BondLawWithTrial: the bilinear
+  /// law), under the build's PDEM_BOND_BLOCKS by default, or as
+  /// PDEM_BOND_LOOP=blocks|exact in the environment says when the solver
+  /// is built.
+  bool bond_blocks() const noexcept { return BondLawWithTrial<Law> && m_bond_blocks; }
 
 private:
   // ----------------------------------------------------------- set-up
@@ -1164,22 +1173,27 @@ private:
     index_t* __restrict intact = m_intact.data();
     const Law* laws = m_laws.data();
     const std::uint8_t* active = m_row_active.empty() ? nullptr : m_row_active.data();
-    constexpr int M = detail::BondRuns::max_row;
-#pragma omp parallel for if (m_state.size() > detail::omp_min_bond_nodes) schedule(static)
+    constexpr int M = detail::BondRuns::max_row, W = kBlock;
+    const std::size_t n = m_state.size(), nslots = m_khist.size();
+    // Blocks pay for the laws with a trial (the bilinear law's longer
+    // lane); PMB's short lane is faster exactly (docs/performance.md).
+    const bool use_blocks = bond_blocks();
+#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
     for (std::size_t r = r0; r < r1; ++r) {
       // A row no one reads (set_owned_nodes), or one of another pass.
       if (active && (pass == row_any ? !active[r] : active[r] != pass)) continue;
       const std::size_t i0 = std::size_t(rbeg[r]);
       const int L = int(rbeg[r + 1] - rbeg[r]);
       const Law law = laws[body[i0]];
-      alignas(64) T ax[M], ay[M], az[M];
-      alignas(64) index_t ni[M];
+      // (W more: a run's last block of lanes may reach past the row.)
+      alignas(64) T ax[M + W], ay[M + W], az[M + W];
+      alignas(64) index_t ni[M + W];
       // Per run: updated histories (law.update), or stretches and change
       // flags (law.trial).
       alignas(64) history_type hb[M];
       alignas(64) T sb[M];
       alignas(64) index_t cb[M];
-      for (int t = 0; t < L; ++t) {
+      for (int t = 0; t < L + W; ++t) {
         ax[t] = ay[t] = az[t] = T(0);
         ni[t] = 0;
       }
@@ -1205,45 +1219,18 @@ private:
         T* __restrict ry = ay + u.t0;
         T* __restrict rz = az + u.t0;
         index_t* __restrict rn = ni + u.t0;
-        // No `omp simd` on these loops: under it GCC 12 keeps the variables
-        // passed by reference and the change flag in arrays on the stack,
-        // 15-30 % slower than its own vectoriser, which keeps them in
-        // registers (-fno-math-errno).
-        // With law.trial (BondLawWithTrial) the lanes only read the history
-        // and the law's commit runs, after the loop, for the bonds that
-        // break or soften; with law.update the updated histories go to a
-        // buffer on the stack, and to the slots only when one changed.
-        int changed = 0;
-        for (int t = 0; t < u.len; ++t) {
-          T dx, dy, dz;
-          const T l = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
-          const T st = detail::lattice_stretch(l, il0);
-          T fd;
-          bool intact;
-          if constexpr (BondLawWithTrial<Law>) {
-            const BondTrial<T> tr = law.trial(st, H[t]);
-            sb[t] = st;
-            cb[t] = tr.changes ? 1 : 0;
-            changed |= tr.changes ? 1 : 0;
-            fd = tr.force;
-            intact = !tr.broken;
-          } else {
-            const history_type h0 = H[t];
-            history_type hk = h0;
-            fd = law.update(st, hk);
-            hb[t] = hk;
-            changed |= hk != h0 ? 1 : 0;
-            intact = !Law::is_broken(hk);
-          }
-          T w;
-          if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
-          else w = vj[t];
-          const T c = fd * w / l;
-          rx[t] += c * dx;
-          ry[t] += c * dy;
-          rz[t] += c * dz;
-          rn[t] += intact ? 1 : 0;
-        }
+        // A run whose last block of W lanes stays inside the arrays runs in
+        // whole blocks (the lanes past its end read the next nodes and
+        // slots and add nothing); the few at the arrays' ends run exactly
+        // (run_bonds).
+        const int len = u.len, padded = (len + W - 1) / W * W;
+        const bool blocks = use_blocks && a + std::size_t(padded) <= n && b + std::size_t(padded) <= n &&
+                            std::size_t(rslot[q]) + std::size_t(padded) <= nslots;
+        const int changed =
+            blocks ? run_bonds<PV, SC, true>(law, len, ex, ey, ez, il0, l0, uxi, uyi, uzi, uxj, uyj, uzj, vj, fvi,
+                                             fvj, H, rx, ry, rz, rn, hb, sb, cb)
+                   : run_bonds<PV, SC, false>(law, len, ex, ey, ez, il0, l0, uxi, uyi, uzi, uxj, uyj, uzj, vj, fvi,
+                                              fvj, H, rx, ry, rz, rn, hb, sb, cb);
         if (changed) {  // the run's nodes are this row's own
           for (int t = 0; t < u.len; ++t) {
             if constexpr (BondLawWithTrial<Law>) {
@@ -1264,6 +1251,91 @@ private:
         intact[i] = ni[t];
       }
     }
+  }
+
+  // Lanes of a block: 16 (two 512-bit vectors of double, one of float;
+  // four or two 256-bit ones). Blocks of 8 doubles made GCC 12 use 256-bit
+  // vectors, two a block, and ran 20-35 % slower.
+  static constexpr int kBlock = 16;
+  static_assert(detail::BondRuns::max_row % kBlock == 0, "a row's buffers hold whole blocks");
+
+  // The bonds t in [0, len) of one run (bond_forces_lattice): their forces
+  // added to rx, ry, rz and their intact count to rn; the histories changed
+  // (law.update) go to hb, the stretches and change flags (law.trial) to sb
+  // and cb. Returns whether a history changed. Blocks: in whole blocks of
+  // kBlock lanes, the lanes t >= len computing on whatever follows the run
+  // (the caller checked that it is inside the arrays) and adding exactly
+  // nothing: the same bits for t < len as the exact loop, with no scalar
+  // remainder (on Zen 5 the remainders were 45 % of the bilinear loop).
+  // No `omp simd` on these loops: under it GCC 12 keeps the variables
+  // passed by reference and the change flag in arrays on the stack, 15-30 %
+  // slower than its own vectoriser, which keeps them in registers
+  // (-fno-math-errno).
+  template <bool PV, bool SC, bool Blocks>
+  PDEM_ALWAYS_INLINE int run_bonds(const Law& law, int len, T ex, T ey, T ez, T il0, T l0, const T* __restrict uxi,
+                                   const T* __restrict uyi, const T* __restrict uzi, const T* __restrict uxj,
+                                   const T* __restrict uyj, const T* __restrict uzj, const T* __restrict vj,
+                                   const T* __restrict fvi, const T* __restrict fvj, const history_type* __restrict H,
+                                   T* __restrict rx, T* __restrict ry, T* __restrict rz, index_t* __restrict rn,
+                                   history_type* __restrict hb, T* __restrict sb, index_t* __restrict cb) const {
+    int changed = 0;
+    // With law.trial (BondLawWithTrial) the lanes only read the history and
+    // the law's commit runs, after the loop, for the bonds that break or
+    // soften; with law.update the updated histories go to a buffer on the
+    // stack, and to the slots only when one changed.
+    // Blocks: whole blocks of kBlock lanes (a constant trip count for the
+    // vectoriser); exact: one block of len lanes.
+    const int nblocks = Blocks ? (len + kBlock - 1) / kBlock : 1, lanes = Blocks ? kBlock : len;
+    for (int k = 0; k < nblocks; ++k) {
+      for (int l = 0; l < lanes; ++l) {
+        const int t = k * lanes + l;
+        const bool in = !Blocks || t < len;
+        T dx, dy, dz;
+        const T l2 = detail::deformed_bond(ex, ey, ez, uxi[t], uyi[t], uzi[t], uxj[t], uyj[t], uzj[t], dx, dy, dz);
+        const T st = detail::lattice_stretch(l2, il0);
+        T fd;
+        bool intact;
+        if constexpr (BondLawWithTrial<Law>) {
+          const BondTrial<T> tr = law.trial(st, H[t]);
+          const bool ch = in & tr.changes;
+          sb[t] = st;
+          cb[t] = ch ? 1 : 0;
+          changed |= ch ? 1 : 0;
+          fd = tr.force;
+          intact = !tr.broken;
+        } else {
+          const history_type h0 = H[t];
+          history_type hk = h0;
+          fd = law.update(st, hk);
+          hb[t] = hk;
+          changed |= (in & (hk != h0)) ? 1 : 0;
+          intact = !Law::is_broken(hk);
+        }
+        T w;
+        if constexpr (PV || SC) w = bond_weight<PV, SC>(vj[t], SC ? fvi[t] : T(0), SC ? fvj[t] : T(0), l0);
+        else w = vj[t];
+        // A lane past the run has weight 0 (and |d| + 1, never 0, under
+        // the quotient) and adds 0 d = +-0, which changes no sum (a sum
+        // from +0 is never -0): every lane runs the exact loop's fused
+        // multiply-adds, so that the bits are the same either way. The
+        // mask is a factor, not a select: around `rx + c dx` a select left
+        // GCC 12 free to fuse two of the three components and not the
+        // third, and on c or on the loads it moved work under a branch,
+        // which it then did not vectorise.
+        T c;
+        if constexpr (Blocks) {
+          const T m = in ? T(1) : T(0);
+          c = fd * w * m / (l2 + (T(1) - m));
+        } else {
+          c = fd * w / l2;
+        }
+        rx[t] += c * dx;
+        ry[t] += c * dy;
+        rz[t] += c * dz;
+        rn[t] += (in & intact) ? 1 : 0;
+      }
+    }
+    return changed;
   }
 
   // The slot history (bond_runs.hpp) from the CSR history, after the CSR
@@ -1591,6 +1663,7 @@ private:
   detail::BondRuns m_runs;
   std::vector<history_type> m_khist;
   bool m_slots_stale = true;
+  bool m_bond_blocks = detail::bond_blocks_chosen();  // bond_blocks()
   std::vector<T> m_family_volume;
   T m_bulk_volume = T(0);
   double m_dt = 0.0, m_dt_crit = 0.0, m_max_speed = 0.0;

@@ -12,6 +12,7 @@
 // agree with the same loop using reference_bond_weight() in double.
 // Compiled as the benchmarks are (-march=native under PDEM_NATIVE,
 // -fno-math-errno), so that the vector loop is the one checked.
+#include "../scoped_env.hpp"
 #include "../thread_count.hpp"
 
 #include <pdem/pdem.hpp>
@@ -20,7 +21,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 #include <set>
 #include <utility>
 #include <vector>
@@ -30,10 +33,13 @@ namespace {
 using pdem::Vec3d;
 constexpr double E = 4.5e6, h = 1e-3;
 
-// A bar 16 x 8 x 8 h cut half-way through from one side.
-pdem::Scene notched_bar() {
+using Env = pdem::test::ScopedEnv;
+
+// A bar nx x 8 x 8 h (rows of nx nodes along x) cut half-way through from
+// one side at x = 8 h.
+pdem::Scene notched_bar(int nx = 16) {
   pdem::Scene scene(h);
-  scene.add_body(pdem::Box(Vec3d::Zero(), Vec3d(16 * h, 8 * h, 8 * h)), pdem::Material{}, "bar");
+  scene.add_body(pdem::Box(Vec3d::Zero(), Vec3d(nx * h, 8 * h, 8 * h)), pdem::Material{}, "bar");
   scene.add_precrack(pdem::Polygon::rectangle(Vec3d(8 * h, 4 * h, 0), Vec3d(0, 5 * h, 0), Vec3d(0, 0, 4 * h)));
   return scene;
 }
@@ -47,14 +53,14 @@ Law make_law(const pdem::Horizon& hz) {
 }
 
 template <class Law>
-pdem::Solver<Law> pulled_bar(bool weighted, int steps) {
+pdem::Solver<Law> pulled_bar(bool weighted, int steps, int nx = 16) {
   pdem::SolverConfig cfg;
   cfg.quiet = true;
   cfg.partial_volume = weighted;
   cfg.surface_correction = weighted;
   const pdem::Horizon hz(h, cfg.m_ratio, cfg.partial_volume);
-  pdem::Solver<Law> s(notched_bar(), make_law<Law>(hz), cfg);
-  const double v = 0.03, L = 16 * h;
+  pdem::Solver<Law> s(notched_bar(nx), make_law<Law>(hz), cfg);
+  const double v = 0.03, L = nx * h;
   s.prescribe_velocity(s.select([](const Vec3d& X) { return X.x() < 2 * h; }), Vec3d(-v, 0, 0), pdem::dof_x);
   s.prescribe_velocity(s.select([&](const Vec3d& X) { return X.x() > L - 2 * h; }), Vec3d(v, 0, 0), pdem::dof_x);
   s.set_velocity([&](const Vec3d& X) { return Vec3d(v * (X.x() - 0.5 * L) / (0.5 * L), 0, 0); });
@@ -225,8 +231,22 @@ TEST_CASE_TEMPLATE("bond runs: forces, histories and intact counts are bitwise a
                    Law, pdem::Pmb<float>, pdem::Pmb<double>, pdem::BilinearSoftening<float>,
                    pdem::BilinearSoftening<double>) {
   const pdem::test::ThreadCount tc(2);
-  auto s = pulled_bar<Law>(false, 60);
+  // Both ways through a run (Solver::bond_blocks): in whole blocks of 16
+  // lanes and exactly (PMB: exactly both times). Rows of 16 nodes (runs of 13-16 bonds, one block
+  // each) and of 37 (runs of 34-37: two whole blocks and a part).
+  const char* loop = "exact";
+  int nx = 16;
+  SUBCASE("exactly, rows of 16") {}
+  SUBCASE("exactly, rows of 37") { nx = 37; }
+  SUBCASE("in blocks, rows of 16") { loop = "blocks"; }
+  SUBCASE("in blocks, rows of 37") {
+    loop = "blocks";
+    nx = 37;
+  }
+  const Env env("PDEM_BOND_LOOP", loop);
+  auto s = pulled_bar<Law>(false, 60, nx);
   REQUIRE(std::string(s.bond_loop()) == "runs");
+  REQUIRE(s.bond_blocks() == (std::string(loop) == "blocks" && pdem::BondLawWithTrial<Law>));
   // 1.2 % more stretch: this evaluation breaks (PMB, s0 = 1 %) and softens
   // (bilinear, s1 = 0.4 %) bonds.
   stretch_more(s, 0.012);
@@ -292,19 +312,30 @@ TEST_CASE_TEMPLATE("bond runs: with partial volumes and the surface correction t
   CHECK(max_rel_diff(s.state().f.z, ref.fz, ref.scale) < tol);
 }
 
-TEST_CASE_TEMPLATE("bond runs: a damaging run is bitwise the same on 1 and 2 threads", Law, pdem::Pmb<double>,
-                   pdem::BilinearSoftening<float>) {
-  auto run = [](int threads) {
+TEST_CASE_TEMPLATE("bond runs: a damaging run is bitwise the same on 1 and 2 threads, in blocks and exactly", Law,
+                   pdem::Pmb<double>, pdem::BilinearSoftening<float>) {
+  auto run = [](int threads, const char* loop) {
     const pdem::test::ThreadCount tc(threads);
+    const Env env("PDEM_BOND_LOOP", loop);
     return pulled_bar<Law>(true, 150);
   };
-  const auto a = run(1);
-  const auto b = run(2);
-  CHECK(a.diagnostics().broken_bonds > 0);
-  CHECK(same_bits(a.state().u.x, b.state().u.x));
-  CHECK(same_bits(a.state().u.y, b.state().u.y));
-  CHECK(same_bits(a.state().f.z, b.state().f.z));
-  CHECK(same_bits(a.bond_history(), b.bond_history()));
+  const auto a = run(1, "exact");
+  for (auto [threads, loop] : {std::pair{2, "exact"}, {1, "blocks"}, {2, "blocks"}}) {
+    CAPTURE(threads);
+    CAPTURE(loop);
+    const auto b = run(threads, loop);
+    CHECK(a.diagnostics().broken_bonds > 0);
+    CHECK(same_bits(a.state().u.x, b.state().u.x));
+    CHECK(same_bits(a.state().u.y, b.state().u.y));
+    CHECK(same_bits(a.state().f.z, b.state().f.z));
+    CHECK(same_bits(a.bond_history(), b.bond_history()));
+  }
+}
+
+TEST_CASE("bond runs: PDEM_BOND_LOOP names itself when its value is not one it knows") {
+  const Env env("PDEM_BOND_LOOP", "fast");
+  CHECK_THROWS_WITH_AS(pulled_bar<pdem::Pmb<double>>(false, 0), doctest::Contains("PDEM_BOND_LOOP"),
+                       pdem::InvalidArgument);
 }
 
 // parallel::rcb_across_rows, the bisection of a distributed run

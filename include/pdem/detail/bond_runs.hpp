@@ -17,12 +17,35 @@
 /// off a row-by-row lattice the runs are just short. Rows of 65,536 bonds
 /// or more (a horizon of some 25 h) get no table (an empty one).
 
+#include <pdem/errors.hpp>
 #include <pdem/search/families.hpp>
 #include <pdem/types.hpp>
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
+#include <string>
 #include <vector>
+
+/// Whether the lattice bond loop walks each run in whole blocks of 16
+/// lanes (1) or exactly, with the compiler's remainder loops (0); see
+/// Solver::bond_blocks(). Blocks pay where the vectors are 512 bits wide
+/// and lose where they are 256 (docs/performance.md, "Runs in whole
+/// blocks"), so the default is 1 for GCC with AVX-512 and a tuning that
+/// uses 512-bit vectors (every one but GCC's Intel tunings, which prefer
+/// 256 bits), and 0 otherwise (Clang's choice of width is not visible to
+/// the preprocessor). Define it to 0 or 1 to choose; PDEM_BOND_LOOP in the
+/// environment overrides it at run time.
+#ifndef PDEM_BOND_BLOCKS
+#if defined(__GNUC__) && !defined(__clang__) && defined(__AVX512F__) && !defined(__tune_skylake_avx512__) &&   \
+    !defined(__tune_cannonlake__) && !defined(__tune_icelake_client__) && !defined(__tune_icelake_server__) && \
+    !defined(__tune_cascadelake__) && !defined(__tune_cooperlake__) && !defined(__tune_tigerlake__) &&         \
+    !defined(__tune_rocketlake__) && !defined(__tune_sapphirerapids__)
+#define PDEM_BOND_BLOCKS 1
+#else
+#define PDEM_BOND_BLOCKS 0
+#endif
+#endif
 
 namespace pdem::detail {
 
@@ -139,6 +162,17 @@ BondRuns build_bond_runs(const Families& fam, const Code* code) {
     std::vector<std::uint16_t>().swap(row_slots[r]);
   }
   return R;
+}
+
+/// The lattice bond loop's choice (Solver::bond_blocks()): PDEM_BOND_LOOP
+/// = blocks or exact in the environment, else PDEM_BOND_BLOCKS. Both give
+/// bitwise the same results (tests/solver/bond_runs_test.cpp).
+inline bool bond_blocks_chosen() {
+  const char* env = std::getenv("PDEM_BOND_LOOP");
+  const std::string v = env ? env : "";
+  require(v.empty() || v == "auto" || v == "blocks" || v == "exact", "PDEM_BOND_LOOP", v,
+          "must be blocks, exact or auto (unset: auto, the build's PDEM_BOND_BLOCKS)");
+  return v == "blocks" ? true : v == "exact" ? false : PDEM_BOND_BLOCKS != 0;
 }
 
 }  // namespace pdem::detail
