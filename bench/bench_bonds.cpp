@@ -14,7 +14,9 @@
 // x = X + u, |xi| as a float per bond, a byte per bond for the broken flag,
 // no stencil, no lanes; ../shared/bench/naive_pmb_loop.cpp's loop).
 // "plain_updates/s" is its rate and "x_plain" pdem's rate over it, timed
-// alternately so that a change of the machine's load hits both.
+// alternately so that a change of the machine's load hits both. The label
+// says how the lattice loop walks its runs (Solver::bond_blocks): "blocks"
+// or "exact" (PDEM_BOND_LOOP=blocks|exact forces either).
 //
 //   bench_bonds --benchmark_min_time=1 --benchmark_repetitions=3
 
@@ -165,6 +167,7 @@ void time_against_plain(benchmark::State& state, S& s) {
   state.counters["bytes/bond"] = s.bond_bytes_per_bond();
   state.counters["nodes"] = double(s.num_nodes());
   state.counters["bonds"] = bonds;
+  state.SetLabel(s.bond_blocks() ? "blocks" : "exact");
 }
 
 template <class Law>
