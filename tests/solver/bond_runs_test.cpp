@@ -21,10 +21,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
-#include <string>
 #include <set>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -232,8 +231,9 @@ TEST_CASE_TEMPLATE("bond runs: forces, histories and intact counts are bitwise a
                    pdem::BilinearSoftening<double>) {
   const pdem::test::ThreadCount tc(2);
   // Both ways through a run (Solver::bond_blocks): in whole blocks of 16
-  // lanes and exactly (PMB: exactly both times). Rows of 16 nodes (runs of 13-16 bonds, one block
-  // each) and of 37 (runs of 34-37: two whole blocks and a part).
+  // lanes and exactly (PMB: exactly both times). Rows of 16 nodes (runs
+  // of 13-16 bonds, one block each) and of 37 (runs of 34-37: two whole
+  // blocks and a part).
   const char* loop = "exact";
   int nx = 16;
   SUBCASE("exactly, rows of 16") {}
