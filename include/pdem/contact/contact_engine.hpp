@@ -8,6 +8,7 @@
 #include <pdem/contact/no_contact.hpp>
 #include <pdem/contact/wall.hpp>
 #include <pdem/detail/dispatch.hpp>
+#include <pdem/detail/env.hpp>
 #include <pdem/detail/inline.hpp>
 #include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
@@ -567,10 +568,8 @@ private:
   Loads m_loads = Loads::unset;
 
   void init_loads() {
-    const char* env = std::getenv("PDEM_CONTACT_LOADS");
-    const std::string forced = env ? env : "";
-    detail::require(forced.empty() || forced == "auto" || forced == "gather" || forced == "scalar",
-                    "PDEM_CONTACT_LOADS", forced, "must be gather, scalar or auto (unset: auto)");
+    const std::string forced =
+        detail::env_choice("PDEM_CONTACT_LOADS", {"gather", "scalar"}, "the faster in a timed trial");
     m_loads = forced == "gather" ? Loads::gather : forced == "scalar" ? Loads::scalar : Loads::unset;
   }
   double m_trial_gather = 0.0, m_trial_scalar = 0.0;  // seconds so far

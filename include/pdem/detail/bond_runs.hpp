@@ -17,13 +17,13 @@
 /// off a row-by-row lattice the runs are just short. Rows of 65,536 bonds
 /// or more (a horizon of some 25 h) get no table (an empty one).
 
+#include <pdem/detail/env.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/search/families.hpp>
 #include <pdem/types.hpp>
 
 #include <algorithm>
 #include <cstdint>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -168,10 +168,7 @@ BondRuns build_bond_runs(const Families& fam, const Code* code) {
 /// = blocks or exact in the environment, else PDEM_BOND_BLOCKS. Both give
 /// bitwise the same results (tests/solver/bond_runs_test.cpp).
 inline bool bond_blocks_chosen() {
-  const char* env = std::getenv("PDEM_BOND_LOOP");
-  const std::string v = env ? env : "";
-  require(v.empty() || v == "auto" || v == "blocks" || v == "exact", "PDEM_BOND_LOOP", v,
-          "must be blocks, exact or auto (unset: auto, the build's PDEM_BOND_BLOCKS)");
+  const std::string v = env_choice("PDEM_BOND_LOOP", {"blocks", "exact"}, "the build's PDEM_BOND_BLOCKS");
   return v == "blocks" ? true : v == "exact" ? false : PDEM_BOND_BLOCKS != 0;
 }
 
