@@ -1,9 +1,12 @@
 // The contact pair kernel has two variants that differ only in how they
 // load their inputs (Solver::contact_loads(): the vector loop's gathers, or
 // scalar loads into lane buffers); each solver times both and keeps the
-// faster, PDEM_CONTACT_LOADS forces one. The oracle: the same operations on
-// the same lanes, so both variants must give bitwise the same states, for
-// both scalar types and thread counts. Built with -fno-math-errno (and
+// faster, PDEM_CONTACT_LOADS forces one. The pair list is walked by rows
+// (touching pairs queued for the lanes) or in whole blocks of consecutive
+// pairs, touching or not (Solver::contact_pair_walk(), forced by
+// PDEM_CONTACT_PAIRS). The oracle: the same operations on the same pairs,
+// so every variant must give bitwise the same states, for both scalar
+// types and thread counts. Built with -fno-math-errno (and
 // -march=native under PDEM_NATIVE), as the benchmarks are, so that the
 // vector loops are the ones compared. (The bond loop has one variant, with
 // no indexed loads: tests/solver/bond_runs_test.cpp.)
@@ -38,13 +41,16 @@ bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
 template <class T>
 struct Packing {
   std::vector<T> ux, vx, fx, fy, fz, wz;
-  std::string loads;
+  std::string loads, walk;
   std::size_t contacts = 0;
 };
 
+// `bonded_half`: the bonds of the lower half stay intact (its listed pairs
+// never touch), so that blocks of pairs mix bonded and free ones.
 template <class T>
-Packing<T> run_packing(const char* loads, int threads) {
+Packing<T> run_packing(const char* loads, int threads, const char* pairs = nullptr, bool bonded_half = false) {
   const Env env("PDEM_CONTACT_LOADS", loads);
+  const Env walk("PDEM_CONTACT_PAIRS", pairs);
   const pdem::test::ThreadCount tc(threads);
   const int n = 12;
   pdem::Scene scene(h);
@@ -59,7 +65,10 @@ Packing<T> run_packing(const char* loads, int threads) {
   cfg.gravity = {0, 0, -9.81};
   using Law = pdem::Pmb<T>;
   pdem::Solver<Law, pdem::HertzMindlin<T>> s(scene, Law::from_material(1e7, 1e9, pdem::Horizon(h)), cfg);
-  for (auto& d : s.bond_history()) d = Law::broken_history();
+  const auto& fam = s.families();
+  for (std::size_t i = 0; i < s.num_nodes(); ++i)
+    if (!bonded_half || s.state().X.z[i] > T(n / 2 * h))
+      for (auto k = fam.offsets[i]; k < fam.offsets[i + 1]; ++k) s.bond_history()[std::size_t(k)] = Law::broken_history();
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
   for (std::size_t i = 0; i < s.num_nodes(); ++i) s.state().v.set(i, Vec3d(u(rng), u(rng), u(rng)));
@@ -74,6 +83,7 @@ Packing<T> run_packing(const char* loads, int threads) {
   r.fz = s.state().f.z;
   r.wz = s.angular_velocity().z;
   r.loads = s.contact_loads();
+  r.walk = s.contact_pair_walk();
   r.contacts = s.num_contacts();
   return r;
 }
@@ -107,6 +117,24 @@ TEST_CASE_TEMPLATE("contact loads: gather and scalar loads give bitwise the same
   check_same(g, a);
 }
 
+TEST_CASE_TEMPLATE("contact pairs: whole blocks of pairs and the rows give bitwise the same DEM packing, bonded or "
+                   "free" * doctest::test_suite("long"),
+                   T, float, double) {
+  for (const bool bonded_half : {false, true}) {
+    CAPTURE(bonded_half);
+    const auto r = run_packing<T>("gather", 1, "rows", bonded_half);
+    const auto b = run_packing<T>("gather", 1, "blocks", bonded_half);
+    const auto b2 = run_packing<T>("scalar", 2, "blocks", bonded_half);
+    MESSAGE(r.contacts << " contacts");
+    CHECK(r.contacts > (bonded_half ? 1000u : 2000u));
+    CHECK(r.walk == "rows");
+    CHECK(b.walk == "blocks");
+    CHECK(b.contacts == r.contacts);
+    check_same(r, b);
+    check_same(b, b2);
+  }
+}
+
 TEST_CASE("contact loads: an unknown PDEM_CONTACT_LOADS is refused, naming the variable") {
   const Env env("PDEM_CONTACT_LOADS", "fast");
   pdem::Scene scene(h);
@@ -116,4 +144,8 @@ TEST_CASE("contact loads: an unknown PDEM_CONTACT_LOADS is refused, naming the v
   using S = pdem::Solver<pdem::Pmb<double>, pdem::HertzMindlin<double>>;
   CHECK_THROWS_WITH_AS(S(scene, pdem::Pmb<double>::from_material(1e7, 1e9, pdem::Horizon(h)), cfg),
                        doctest::Contains("PDEM_CONTACT_LOADS = fast"), pdem::InvalidArgument);
+  const Env loads("PDEM_CONTACT_LOADS", nullptr);
+  const Env walk("PDEM_CONTACT_PAIRS", "columns");
+  CHECK_THROWS_WITH_AS(S(scene, pdem::Pmb<double>::from_material(1e7, 1e9, pdem::Horizon(h)), cfg),
+                       doctest::Contains("PDEM_CONTACT_PAIRS = columns"), pdem::InvalidArgument);
 }

@@ -219,8 +219,14 @@ public:
       exchange_ghosts(s);
     }
     const T dt = m_hist_dt;
-    std::size_t active = m_dist.comm ? pair_loop<true>(s, fam, intact, bond_intact)
-                                        : pair_loop<false>(s, fam, intact, bond_intact);
+    std::size_t active = 0;
+    if (m_dist.comm) {
+      active = pair_loop<true>(s, fam, intact, bond_intact);
+    } else {
+      const bool timed = walk_on_trial(m_pi.size());
+      const double t = detail::seconds([&] { active = pair_loop<false>(s, fam, intact, bond_intact); });
+      if (timed) time_walk(pair_walk()[0] == 'b', t);
+    }
     for (WallData& w : m_walls) active += eval_wall(s, w, m_law, dt);
     m_active = active;
     gather(s);
@@ -534,6 +540,9 @@ public:
   const char* loads() const noexcept {
     return m_loads == Loads::gather ? "gather" : m_loads == Loads::scalar ? "scalar" : "none";
   }
+  /// How the last evaluation walked the pair list: "blocks" (eval_blocks),
+  /// "rows", or "none" before the first (see Walk).
+  const char* pair_walk() const noexcept { return m_walked; }
 
 private:
   // What the gather reads of a touching pair, in one record: its force on
@@ -571,6 +580,44 @@ private:
     const std::string forced =
         detail::env_choice("PDEM_CONTACT_LOADS", {"gather", "scalar"}, "the faster in a timed trial");
     m_loads = forced == "gather" ? Loads::gather : forced == "scalar" ? Loads::scalar : Loads::unset;
+    const std::string walk =
+        detail::env_choice("PDEM_CONTACT_PAIRS", {"blocks", "rows"}, "blocks where 3 in 4 listed pairs touch");
+    m_walk = walk == "blocks" ? Walk::blocks : walk == "rows" ? Walk::rows : Walk::unset;
+  }
+  // How the pair loop walks the list: by rows, queuing the touching pairs
+  // for eval_lanes, or in whole blocks of consecutive pairs (eval_blocks).
+  // unset: the blocks may run when the last evaluation found at least 3 in
+  // 4 listed pairs touching (a granular packing) and the list allows them
+  // (with fewer touching they evaluate open pairs for nothing); the first
+  // 16 such evaluations alternate between the two walks, each timed, and
+  // the blocks are kept unless the rows were faster (the vector loop's
+  // gathers are priced differently by each core). PDEM_CONTACT_PAIRS=
+  // blocks|rows forces one. The same bits either way.
+  enum class Walk { unset, rows, blocks };
+  Walk m_walk = Walk::unset;
+  std::size_t m_pair_active = 0;  // touching pairs of the last evaluation
+  const char* m_walked = "none";
+  bool m_bonded_pairs = false;    // whether a listed pair has a bond
+  int m_walk_trials = 0;          // timed evaluations so far (of 16)
+  double m_walk_t[2] = {0.0, 0.0};  // their seconds: blocks, rows
+  bool m_blocks_faster = true;
+  bool may_block(std::size_t np) const {
+    return m_walk != Walk::rows && np >= std::size_t(kLanes) && block_pairs_ok() &&
+           (m_walk == Walk::blocks || 4 * m_pair_active >= 3 * np);
+  }
+  // Whether the next evaluation is one of the 16 timed ones.
+  bool walk_on_trial(std::size_t np) const {
+    return m_walk == Walk::unset && m_walk_trials < 16 && may_block(np);
+  }
+  bool blocks_now(std::size_t np) const {
+    if (!may_block(np)) return false;
+    if (m_walk == Walk::blocks) return true;
+    return m_walk_trials < 16 ? m_walk_trials % 2 == 0 : m_blocks_faster;
+  }
+  // Counts a timed evaluation (`blocks`: it took the blocks).
+  void time_walk(bool blocks, double t) {
+    m_walk_t[blocks ? 0 : 1] += t;
+    if (++m_walk_trials == 16) m_blocks_faster = m_walk_t[0] <= m_walk_t[1];
   }
   double m_trial_gather = 0.0, m_trial_scalar = 0.0;  // seconds so far
   long long m_trials = 0;                              // batches so far
@@ -689,6 +736,90 @@ private:
       m_pft.z[p] = fz[l];
       m_pout[p].F = vec(Fx[l], Fy[l], Fz[l]);
       m_pout[p].t = vec(tx[l], ty[l], tz[l]);
+    }
+  }
+
+  // Listed pairs b .. b + nb kLanes - 1 in blocks of kLanes consecutive
+  // pairs, each lane one pair whether it touches or not: the touch test is
+  // a mask on the results (an open lane stores a zero history and a zero
+  // force). For lists whose pairs mostly touch (granular packings) with
+  // one material class and equal radii (block_pairs_ok()). A touching
+  // pair's arithmetic is eval_lanes' own (the same bits). A block
+  // with a pair that has a bond index asks `bonded(p)` first, as the row
+  // loop does.
+  template <class Bonded>
+  PDEM_NOINLINE std::size_t eval_blocks(const NodeState<T>& s, std::size_t b, std::size_t nb, T R, T dt,
+                                        const Bonded& bonded) {
+    const T *Xx = s.X.x.data(), *Xy = s.X.y.data(), *Xz = s.X.z.data();
+    const T *ux = s.u.x.data(), *uy = s.u.y.data(), *uz = s.u.z.data();
+    const T *Vx = s.v.x.data(), *Vy = s.v.y.data(), *Vz = s.v.z.data();
+    const T *Wx = m_omega.x.data(), *Wy = m_omega.y.data(), *Wz = m_omega.z.data(), *mass = s.mass.data();
+    T *ftx = m_pft.x.data(), *fty = m_pft.y.data(), *ftz = m_pft.z.data();
+    const index_t *pi = m_pi.data(), *pj = m_pj.data();
+    std::uint8_t* ptouch = m_ptouch.data();
+    const std::uint8_t* pbond = m_pbond.data();
+    PairOut* pout = m_pout.data();
+    const pair_type pc = m_pairs[0];
+    const Law& law = m_law;
+    const T Rs = T(0.5) * R, D = T(2) * R, d2 = D * D;
+    std::size_t active = 0;
+    for (std::size_t k = 0; k < nb; ++k, b += kLanes) {
+      T Fx[kLanes], Fy[kLanes], Fz[kLanes], tx[kLanes], ty[kLanes], tz[kLanes];
+      T on[kLanes];  // 1 or 0 (a byte would set GCC's vector mode to 64 lanes)
+      // Touch within d2, or never for a pair with an intact bond (0).
+      T lim2[kLanes];
+      for (int l = 0; l < kLanes; ++l) lim2[l] = d2;
+      if (m_bonded_pairs)
+        for (int l = 0; l < kLanes; ++l)
+          if (pbond[b + std::size_t(l)] && bonded(b + std::size_t(l))) lim2[l] = T(0);
+#pragma omp simd simdlen(8)
+      for (int l = 0; l < kLanes; ++l) {
+        const std::size_t p = b + std::size_t(l);
+        const std::size_t i = std::size_t(pi[p]), j = std::size_t(pj[p]);
+        const T dx = (Xx[i] - Xx[j]) + (ux[i] - ux[j]), dy = (Xy[i] - Xy[j]) + (uy[i] - uy[j]),
+                dz = (Xz[i] - Xz[j]) + (uz[i] - uz[j]);
+        const T r2 = dx * dx + dy * dy + dz * dz;
+        const bool touch = r2 < lim2[l] && r2 > T(0);
+        const T r = std::sqrt(r2);
+        const T nx = dx / r, ny = dy / r, nz = dz / r;  // from j to i
+        const T wx = Wx[i] + Wx[j], wy = Wy[i] + Wy[j], wz = Wz[i] + Wz[j];
+        const T vx = (Vx[i] - Vx[j]) - R * (wy * nz - wz * ny);
+        const T vy = (Vy[i] - Vy[j]) - R * (wz * nx - wx * nz);
+        const T vz = (Vz[i] - Vz[j]) - R * (wx * ny - wy * nx);
+        const T mi = mass[i], mj = mass[j];
+        const T ms = mi * mj / (mi + mj);
+        T fx = ftx[p], fy = fty[p], fz = ftz[p], Fxl, Fyl, Fzl;
+        law.force_xyz(pc, Rs, ms, D - r, nx, ny, nz, vx, vy, vz, dt, fx, fy, fz, Fxl, Fyl, Fzl);
+        ftx[p] = touch ? fx : T(0);
+        fty[p] = touch ? fy : T(0);
+        ftz[p] = touch ? fz : T(0);
+        const T txl = -(ny * Fzl - nz * Fyl), tyl = -(nz * Fxl - nx * Fzl), tzl = -(nx * Fyl - ny * Fxl);
+        Fx[l] = touch ? Fxl : T(0);
+        Fy[l] = touch ? Fyl : T(0);
+        Fz[l] = touch ? Fzl : T(0);
+        tx[l] = touch ? txl : T(0);
+        ty[l] = touch ? tyl : T(0);
+        tz[l] = touch ? tzl : T(0);
+        on[l] = touch ? T(1) : T(0);
+      }
+      for (int l = 0; l < kLanes; ++l) {
+        const std::size_t p = b + std::size_t(l);
+        const bool touch = on[l] != T(0);
+        ptouch[p] = touch ? 1 : 0;
+        active += touch ? 1 : 0;
+        pout[p].F = vec(Fx[l], Fy[l], Fz[l]);
+        pout[p].t = vec(tx[l], ty[l], tz[l]);
+      }
+    }
+    return active;
+  }
+  // Whether eval_blocks may take this list: one material class, equal
+  // radii, a law with force_xyz.
+  bool block_pairs_ok() const {
+    if constexpr (!requires { Law::force_xyz; }) {
+      return false;
+    } else {
+      return m_mats.size() == 1 && m_uniform;
     }
   }
 
@@ -869,6 +1000,26 @@ private:
     const bool use_gather = m_loads == Loads::gather;
     double t_gather = 0.0, t_scalar = 0.0;
     long long trials = 0;
+    // A list whose pairs mostly touch: its pairs in whole blocks
+    // (eval_blocks, in chunks of 64 blocks), the last np % kLanes by the
+    // rows below. (Distributed runs take the rows: a rank evaluates only
+    // the pairs with a node of its own.)
+    std::size_t pstart = 0;
+    if constexpr (!Dist && requires { Law::force_xyz; }) {
+      if (blocks_now(np)) {
+        const index_t* pi = m_pi.data();
+        const offset_t *kij = m_kij.data(), *kji = m_kji.data();
+        auto bonded_pair = [&](std::size_t p) {
+          return bonded(kij[p], std::size_t(pi[p])) || bonded(kji[p], std::size_t(pj[p]));
+        };
+        const std::size_t nb = np / kLanes, chunk = 64, nchunks = (nb + chunk - 1) / chunk;
+#pragma omp parallel for if (np > detail::omp_min_items) schedule(static) reduction(+ : active)
+        for (std::size_t c = 0; c < nchunks; ++c)
+          active += eval_blocks(s, c * chunk * kLanes, std::min(chunk, nb - c * chunk), R, dt, bonded_pair);
+        pstart = nb * kLanes;
+      }
+    }
+    m_walked = pstart > 0 ? "blocks" : "rows";
 #pragma omp parallel if (np > detail::omp_min_items) reduction(+ : active, t_gather, t_scalar, trials)
     {
       Lanes L;
@@ -896,7 +1047,8 @@ private:
         const pair_type* pt = m_pairs.data() + std::size_t(cls[i]) * U;
         const std::size_t p1 = std::size_t(m_poff[a + 1]);
         const bool own_i = !Dist || own[i];
-        for (std::size_t p = std::size_t(m_poff[a]); p < p1; ++p) {
+        if (p1 <= pstart) continue;
+        for (std::size_t p = std::max(pstart, std::size_t(m_poff[a])); p < p1; ++p) {
           const std::size_t j = std::size_t(pj[p]);
           if constexpr (Dist)
             if (!own_i && !own[j]) continue;  // another rank's pair
@@ -935,6 +1087,7 @@ private:
       if (n > 0) lanes(trial || use_gather);
     }
     if (trial) choose_loads(t_gather, t_scalar, trials);
+    m_pair_active = active;
     return active;
   }
   // needs_rebuild() of a distributed run: each rank finds what the serial
@@ -1335,7 +1488,11 @@ private:
     m_pft = std::move(ft);
     m_ptouch = std::move(touch);
     m_pbond.resize(np);
-    for (std::size_t p = 0; p < np; ++p) m_pbond[p] = (m_kij[p] >= 0 || m_kji[p] >= 0) ? 1 : 0;
+    m_bonded_pairs = false;
+    for (std::size_t p = 0; p < np; ++p) {
+      m_pbond[p] = (m_kij[p] >= 0 || m_kji[p] >= 0) ? 1 : 0;
+      m_bonded_pairs = m_bonded_pairs || m_pbond[p];
+    }
     m_pout.resize(np);  // valid while the pair touches
     // Rows: the pairs (i, j) of candidate slot a (node i) are m_poff[a] ..
     // m_poff[a + 1], ascending; the pairs (k, i), k < i, where i is the
