@@ -1110,23 +1110,36 @@ private:
     const bool full = first || wall;
     std::vector<double>& mine = d.mine;
     mine.clear();
+    // This rank's nodes in ascending order: the integrator's spans, which
+    // are the owned nodes (set with the ownership), else a scan of all.
+    auto for_own = [&](auto&& f) {
+      if (s.spans.empty()) {
+        for (std::size_t i = 0; i < n; ++i)
+          if (own[i]) f(i);
+        return;
+      }
+      for (std::size_t k = 0; k + 1 < s.spans.size(); k += 2)
+        for (std::size_t i = std::size_t(s.spans[k]); i < std::size_t(s.spans[k + 1]); ++i)
+          if (own[i]) f(i);
+    };
     // The bonds this rank's rows broke since the last evaluation.
     const std::size_t e0 = mine.size();
     mine.push_back(0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!own[i] || intact[i] == d.seen_intact[i]) continue;
+    for_own([&](std::size_t i) {
+      if (intact[i] == d.seen_intact[i]) return;
       d.seen_intact[i] = intact[i];
       for (offset_t k = fam.offsets[i]; k < fam.offsets[i + 1]; ++k)
         if (!d.broken[std::size_t(k)] && !bond_intact(k)) mine.push_back(double(k));
-    }
+    });
     mine[e0] = double(mine.size() - e0 - 1);
     // New candidates, then (unless everything is re-listed anyway) moved
     // nodes with a flag: past skin h / 2 (1) or past half of it (0).
     const std::size_t a0 = mine.size();
     mine.push_back(0.0);
     if (m_cfg.filter_candidates || first)
-      for (std::size_t i = 0; i < n; ++i)
-        if (own[i] && !m_is_cand[i] && candidate(fam, intact, i)) mine.push_back(double(i));
+      for_own([&](std::size_t i) {
+        if (!m_is_cand[i] && candidate(fam, intact, i)) mine.push_back(double(i));
+      });
     mine[a0] = double(mine.size() - a0 - 1);
     const std::size_t m0 = mine.size();
     mine.push_back(0.0);
