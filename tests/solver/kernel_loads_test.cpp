@@ -46,9 +46,12 @@ struct Packing {
 };
 
 // `bonded_half`: the bonds of the lower half stay intact (its listed pairs
-// never touch), so that blocks of pairs mix bonded and free ones.
+// never touch), so that blocks of pairs mix bonded and free ones. `floor`:
+// the packing rests on a wall (without one the node forces are summed
+// differently: ContactEngine::gather).
 template <class T>
-Packing<T> run_packing(const char* loads, int threads, const char* pairs = nullptr, bool bonded_half = false) {
+Packing<T> run_packing(const char* loads, int threads, const char* pairs = nullptr, bool bonded_half = false,
+                       bool floor = true) {
   const Env env("PDEM_CONTACT_LOADS", loads);
   const Env walk("PDEM_CONTACT_PAIRS", pairs);
   const pdem::test::ThreadCount tc(threads);
@@ -72,7 +75,7 @@ Packing<T> run_packing(const char* loads, int threads, const char* pairs = nullp
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
   for (std::size_t i = 0; i < s.num_nodes(); ++i) s.state().v.set(i, Vec3d(u(rng), u(rng), u(rng)));
-  s.add_wall({.point = {0, 0, 0}, .normal = {0, 0, 1}, .friction = 0.3, .name = "floor"});
+  if (floor) s.add_wall({.point = {0, 0, 0}, .normal = {0, 0, 1}, .friction = 0.3, .name = "floor"});
   s.set_time_step(0.5 * s.stable_dt());
   s.run(80);
   Packing<T> r;
@@ -120,11 +123,15 @@ TEST_CASE_TEMPLATE("contact loads: gather and scalar loads give bitwise the same
 TEST_CASE_TEMPLATE("contact pairs: whole blocks of pairs and the rows give bitwise the same DEM packing, bonded or "
                    "free" * doctest::test_suite("long"),
                    T, float, double) {
-  for (const bool bonded_half : {false, true}) {
+  // On one thread the blocks sum each node's pairs as they go, on two
+  // threads gather() sums them afterwards, and the rows always do the
+  // latter: the three must agree to the bit, with a floor or without.
+  for (const auto& [bonded_half, floor] : {std::pair{false, true}, std::pair{true, true}, std::pair{false, false}}) {
     CAPTURE(bonded_half);
-    const auto r = run_packing<T>("gather", 1, "rows", bonded_half);
-    const auto b = run_packing<T>("gather", 1, "blocks", bonded_half);
-    const auto b2 = run_packing<T>("scalar", 2, "blocks", bonded_half);
+    CAPTURE(floor);
+    const auto r = run_packing<T>("gather", 1, "rows", bonded_half, floor);
+    const auto b = run_packing<T>("gather", 1, "blocks", bonded_half, floor);
+    const auto b2 = run_packing<T>("scalar", 2, "blocks", bonded_half, floor);
     MESSAGE(r.contacts << " contacts");
     CHECK(r.contacts > (bonded_half ? 1000u : 2000u));
     CHECK(r.walk == "rows");

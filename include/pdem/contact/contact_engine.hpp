@@ -133,6 +133,7 @@ public:
     for (std::size_t i = 0; i < n; ++i) m_class[i] = m_body_class[std::size_t(s.body[i])];
     m_fc.resize(n);
     m_tq.resize(n);
+    m_acc.assign(n, PairOut{});
     m_omega.resize(n);
     m_x0.resize(n);
     m_is_cand.assign(n, 0);
@@ -219,17 +220,21 @@ public:
       exchange_ghosts(s);
     }
     const T dt = m_hist_dt;
-    std::size_t active = 0;
-    if (m_dist.comm) {
-      active = pair_loop<true>(s, fam, intact, bond_intact);
+    auto evaluate = [&] {
+      std::size_t active =
+          m_dist.comm ? pair_loop<true>(s, fam, intact, bond_intact) : pair_loop<false>(s, fam, intact, bond_intact);
+      for (WallData& w : m_walls) active += eval_wall(s, w, m_law, dt);
+      m_active = active;
+      gather(s);
+    };
+    // One of the walks' timed trials: the pairs and their sums per node
+    // (which the blocks on one thread do as they go).
+    if (!m_dist.comm && walk_on_trial(m_pi.size())) {
+      const double t = detail::seconds(evaluate);
+      time_walk(m_walked_blocks, t);
     } else {
-      const bool timed = walk_on_trial(m_pi.size());
-      const double t = detail::seconds([&] { active = pair_loop<false>(s, fam, intact, bond_intact); });
-      if (timed) time_walk(pair_walk()[0] == 'b', t);
+      evaluate();
     }
-    for (WallData& w : m_walls) active += eval_wall(s, w, m_law, dt);
-    m_active = active;
-    gather(s);
     if (m_dist.comm) reduce_globals();
   }
 
@@ -542,7 +547,9 @@ public:
   }
   /// How the last evaluation walked the pair list: "blocks" (eval_blocks),
   /// "rows", or "none" before the first (see Walk).
-  const char* pair_walk() const noexcept { return m_walked; }
+  const char* pair_walk() const noexcept {
+    return !m_evaluated ? "none" : m_walked_blocks ? "blocks" : "rows";
+  }
 
 private:
   // What the gather reads of a touching pair, in one record: its force on
@@ -596,7 +603,8 @@ private:
   enum class Walk { unset, rows, blocks };
   Walk m_walk = Walk::unset;
   std::size_t m_pair_active = 0;  // touching pairs of the last evaluation
-  const char* m_walked = "none";
+  bool m_walked_blocks = false;   // the last evaluation took eval_blocks
+  bool m_evaluated = false;       // a pair loop has run
   bool m_bonded_pairs = false;    // whether a listed pair has a bond
   int m_walk_trials = 0;          // timed evaluations so far (of 16)
   double m_walk_t[2] = {0.0, 0.0};  // their seconds: blocks, rows
@@ -746,8 +754,10 @@ private:
   // one material class and equal radii (block_pairs_ok()). A touching
   // pair's arithmetic is eval_lanes' own (the same bits). A block
   // with a pair that has a bond index asks `bonded(p)` first, as the row
-  // loop does.
-  template <class Bonded>
+  // loop does. Scatter (one thread, the whole list in one call): each
+  // touching pair is also added to its two nodes' sums in m_acc, in
+  // ascending pair order, as scatter_pair does, so gather() need not.
+  template <bool Scatter, class Bonded>
   PDEM_NOINLINE std::size_t eval_blocks(const NodeState<T>& s, std::size_t b, std::size_t nb, T R, T dt,
                                         const Bonded& bonded) {
     const T *Xx = s.X.x.data(), *Xy = s.X.y.data(), *Xz = s.X.z.data();
@@ -759,10 +769,15 @@ private:
     std::uint8_t* ptouch = m_ptouch.data();
     const std::uint8_t* pbond = m_pbond.data();
     PairOut* pout = m_pout.data();
+    PairOut* acc = m_acc.data();
     const pair_type pc = m_pairs[0];
     const Law& law = m_law;
     const T Rs = T(0.5) * R, D = T(2) * R, d2 = D * D;
     std::size_t active = 0;
+    // Scatter: the sums of the current first node, in registers while its
+    // row runs (the pairs are sorted by first node), from its sums so far.
+    std::size_t ci = std::size_t(-1);
+    T si[6] = {};
     for (std::size_t k = 0; k < nb; ++k, b += kLanes) {
       T Fx[kLanes], Fy[kLanes], Fz[kLanes], tx[kLanes], ty[kLanes], tz[kLanes];
       T on[kLanes];  // 1 or 0 (a byte would set GCC's vector mode to 64 lanes)
@@ -809,10 +824,56 @@ private:
         active += touch ? 1 : 0;
         pout[p].F = vec(Fx[l], Fy[l], Fz[l]);
         pout[p].t = vec(tx[l], ty[l], tz[l]);
+        if constexpr (Scatter) {
+          if (!touch) continue;
+          const std::size_t i = std::size_t(pi[p]), j = std::size_t(pj[p]);
+          if (i != ci) {
+            if (ci != std::size_t(-1)) store6(acc[ci], si);
+            ci = i;
+            load6(acc[i], si);
+          }
+          si[0] += Fx[l];
+          si[1] += Fy[l];
+          si[2] += Fz[l];
+          si[3] += tx[l];
+          si[4] += ty[l];
+          si[5] += tz[l];
+          PairOut& aj = acc[j];
+          aj.F.x() -= Fx[l];
+          aj.F.y() -= Fy[l];
+          aj.F.z() -= Fz[l];
+          aj.t.x() += tx[l];
+          aj.t.y() += ty[l];
+          aj.t.z() += tz[l];
+        }
       }
     }
+    if constexpr (Scatter)
+      if (ci != std::size_t(-1)) store6(acc[ci], si);
     return active;
   }
+  // One walk of the whole list in ascending pair order adds each touching
+  // pair's record to its two nodes' sums (m_acc): node k then sees the
+  // pairs (i, k), i < k, ascending, then its own pairs (k, j), which is the
+  // order gather() sums them in, so the same bits. Serial only.
+  PDEM_ALWAYS_INLINE void scatter_pair(PairOut* acc, std::size_t p) const {
+    const PairOut& o = m_pout[p];
+    PairOut& a = acc[std::size_t(m_pi[p])];
+    PairOut& b = acc[std::size_t(m_pj[p])];
+    a.F += o.F;
+    a.t += o.t;
+    b.F -= o.F;
+    b.t += o.t;
+  }
+
+  static void load6(const PairOut& o, T* v) {
+    v[0] = o.F.x(), v[1] = o.F.y(), v[2] = o.F.z(), v[3] = o.t.x(), v[4] = o.t.y(), v[5] = o.t.z();
+  }
+  static void store6(PairOut& o, const T* v) {
+    o.F = vec(v[0], v[1], v[2]);
+    o.t = vec(v[3], v[4], v[5]);
+  }
+
   // Whether eval_blocks may take this list: one material class, equal
   // radii, a law with force_xyz.
   bool block_pairs_ok() const {
@@ -1005,6 +1066,7 @@ private:
     // rows below. (Distributed runs take the rows: a rank evaluates only
     // the pairs with a node of its own.)
     std::size_t pstart = 0;
+    m_scattered = false;
     if constexpr (!Dist && requires { Law::force_xyz; }) {
       if (blocks_now(np)) {
         const index_t* pi = m_pi.data();
@@ -1013,13 +1075,21 @@ private:
           return bonded(kij[p], std::size_t(pi[p])) || bonded(kji[p], std::size_t(pj[p]));
         };
         const std::size_t nb = np / kLanes, chunk = 64, nchunks = (nb + chunk - 1) / chunk;
+        // On one thread the blocks add their pairs to the nodes' sums as
+        // they go (eval_blocks<true>), and gather() has nothing to walk.
+        m_scattered = detail::max_threads() == 1;
+        if (m_scattered) {
+          active = eval_blocks<true>(s, 0, nb, R, dt, bonded_pair);
+        } else {
 #pragma omp parallel for if (np > detail::omp_min_items) schedule(static) reduction(+ : active)
-        for (std::size_t c = 0; c < nchunks; ++c)
-          active += eval_blocks(s, c * chunk * kLanes, std::min(chunk, nb - c * chunk), R, dt, bonded_pair);
+          for (std::size_t c = 0; c < nchunks; ++c)
+            active += eval_blocks<false>(s, c * chunk * kLanes, std::min(chunk, nb - c * chunk), R, dt, bonded_pair);
+        }
         pstart = nb * kLanes;
       }
     }
-    m_walked = pstart > 0 ? "blocks" : "rows";
+    m_walked_blocks = pstart > 0;
+    m_evaluated = true;
 #pragma omp parallel if (np > detail::omp_min_items) reduction(+ : active, t_gather, t_scalar, trials)
     {
       Lanes L;
@@ -1086,6 +1156,9 @@ private:
       }
       if (n > 0) lanes(trial || use_gather);
     }
+    if (m_scattered)  // the last np % kLanes pairs, after the blocks'
+      for (std::size_t p = pstart; p < np; ++p)
+        if (ptouch[p]) scatter_pair(m_acc.data(), p);
     if (trial) choose_loads(t_gather, t_scalar, trials);
     m_pair_active = active;
     return active;
@@ -1640,26 +1713,45 @@ private:
   void gather(NodeState<T>& s) {
     const std::size_t nc = m_cand.size();
     const std::uint8_t* own = m_dist.comm ? m_dist.owned.data() : nullptr;
+    // Without walls, the node forces at once.
+    const bool added = m_scattered && m_walls.empty();
+    if (m_scattered) {
+      // The pair loop has summed them already (eval_blocks<true>), and the
+      // sums are cleared for the next evaluation.
+      for (std::size_t a = 0; a < nc; ++a) {
+        const std::size_t i = std::size_t(m_cand[a]);
+        PairOut& o = m_acc[i];
+        set3(m_fc, i, o.F);
+        set3(m_tq, i, vec(m_rad[i] * o.t));
+        if (added) {
+          s.f.x[i] += o.F.x();
+          s.f.y[i] += o.F.y();
+          s.f.z[i] += o.F.z();
+        }
+        o = PairOut{};
+      }
+    } else {
 #pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
-    for (std::size_t a = 0; a < nc; ++a) {
-      const std::size_t i = std::size_t(m_cand[a]);
-      if (own && !own[i]) continue;  // another rank's node
-      // The touch flags (a byte per pair) spare the records of open pairs:
-      // most listed pairs of an intact PD body are open.
-      vec F = vec::Zero(), t = vec::Zero();
-      for (offset_t e = m_gjoff[a]; e < m_gjoff[a + 1]; ++e) {
-        const std::size_t p = std::size_t(m_gj[std::size_t(e)]);
-        if (!m_ptouch[p]) continue;
-        F -= m_pout[p].F;
-        t += m_pout[p].t;
+      for (std::size_t a = 0; a < nc; ++a) {
+        const std::size_t i = std::size_t(m_cand[a]);
+        if (own && !own[i]) continue;  // another rank's node
+        // The touch flags (a byte per pair) spare the records of open pairs:
+        // most listed pairs of an intact PD body are open.
+        vec F = vec::Zero(), t = vec::Zero();
+        for (offset_t e = m_gjoff[a]; e < m_gjoff[a + 1]; ++e) {
+          const std::size_t p = std::size_t(m_gj[std::size_t(e)]);
+          if (!m_ptouch[p]) continue;
+          F -= m_pout[p].F;
+          t += m_pout[p].t;
+        }
+        for (offset_t p = m_poff[a]; p < m_poff[a + 1]; ++p) {
+          if (!m_ptouch[std::size_t(p)]) continue;
+          F += m_pout[std::size_t(p)].F;
+          t += m_pout[std::size_t(p)].t;
+        }
+        set3(m_fc, i, F);
+        set3(m_tq, i, vec(m_rad[i] * t));
       }
-      for (offset_t p = m_poff[a]; p < m_poff[a + 1]; ++p) {
-        if (!m_ptouch[std::size_t(p)]) continue;
-        F += m_pout[std::size_t(p)].F;
-        t += m_pout[std::size_t(p)].t;
-      }
-      set3(m_fc, i, F);
-      set3(m_tq, i, vec(m_rad[i] * t));
     }
     for (WallData& w : m_walls) {
       const std::size_t m = w.nodes.size();
@@ -1682,6 +1774,7 @@ private:
       }
       w.force = Vec3d(w.sum[0].value(), w.sum[1].value(), w.sum[2].value());
     }
+    if (added) return;
 #pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
     for (std::size_t a = 0; a < nc; ++a) {
       const std::size_t i = std::size_t(m_cand[a]);
@@ -1728,6 +1821,8 @@ private:
   std::vector<std::uint8_t> m_ptouch;  // 1 while the pair is a contact (m_pout valid)
   std::vector<std::uint8_t> m_pbond;   // 1 if the pair has a bond index (m_kij or m_kji >= 0)
   std::vector<PairOut> m_pout;
+  std::vector<PairOut> m_acc;          // per node: scatter_pair's sums (zero between evaluations)
+  bool m_scattered = false;            // the last pair loop summed into m_acc
   std::vector<offset_t> m_poff;        // per candidate slot: its pairs as the first node
   std::vector<offset_t> m_gjoff;       // per candidate slot: rows of m_gj
   std::vector<offset_t> m_gj;          // pairs whose second node is the slot's node

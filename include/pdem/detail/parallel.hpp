@@ -14,12 +14,25 @@
 #include <cstdint>
 #include <vector>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace pdem::detail {
 
 /// Cheap per-item loops (kicks, drifts, checks, contact pairs).
 inline constexpr std::size_t omp_min_items = 4096;
 /// Per-node loops over bonds (about 100 bonds per node).
 inline constexpr std::size_t omp_min_bond_nodes = 256;
+
+/// The threads a parallel region would get here (1 without OpenMP).
+inline int max_threads() noexcept {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
 
 /// K sums over i in [0, n) of f(i, acc) (which adds into acc), in fixed
 /// blocks summed in order: the result does not depend on the thread count.
