@@ -265,6 +265,7 @@ public:
     for (auto* l : {&m_dist.send, &m_dist.recv}) l->assign(std::size_t(P), {});
     for (auto* b : {&m_dist.sbuf, &m_dist.rbuf}) b->assign(std::size_t(P), {});
     m_dist.halo_stale = true;
+    refresh_own_cand();
     m_built = false;  // the next evaluation lists afresh (the same touching pairs)
   }
   /// Solver::gather_state's contact part (collective): every node's
@@ -341,8 +342,10 @@ public:
 
   /// The free nodes' rotations for the integrator's rotation hooks
   /// (pdem::FreeRotations): the candidates with no intact bond rotate.
+  /// Distributed: this rank's candidates (another rank's node gets its
+  /// angular velocity from its owner where a pair here reads it).
   FreeRotations<T> rotations(const NodeState<T>& s, const std::vector<index_t>& intact) {
-    return FreeRotations<T>{m_omega, m_tq, s.mass, m_cand, intact, m_r2};
+    return FreeRotations<T>{m_omega, m_tq, s.mass, m_dist.comm ? m_dist.own_cand : m_cand, intact, m_r2};
   }
 
   /// The contact law (a copy of the one the solver was given).
@@ -378,6 +381,7 @@ public:
       m_slot[i] = index_t(a);
       set3(m_x0, i, pos(s, i));
     }
+    refresh_own_cand();
     build_pairs(s, fam);
     for (WallData& w : m_walls) build_wall(w, true);
     m_built = true;
@@ -1217,14 +1221,15 @@ private:
     const std::size_t m0 = mine.size();
     mine.push_back(0.0);
     const T h2 = T(half * half);
+    // (This rank's candidates: its own nodes that are candidates, ascending,
+    // as in m_cand.)
     if (!full)
-      for (index_t c : m_cand) {
-        const std::size_t i = std::size_t(c);
-        if (own[i] && moved_off(s, i, T(0.25) * h2)) {
+      for_own([&](std::size_t i) {
+        if (m_is_cand[i] && moved_off(s, i, T(0.25) * h2)) {
           mine.push_back(double(i));
           mine.push_back(moved_off(s, i, h2) ? 1.0 : 0.0);
         }
-      }
+      });
     mine[m0] = double((mine.size() - m0 - 1) / 2);
     // Displacements: of every candidate of this rank for a full rebuild,
     // else of the new and the moved ones.
@@ -1237,8 +1242,9 @@ private:
     const std::size_t u0 = mine.size();
     mine.push_back(0.0);
     if (full) {
-      for (index_t c : m_cand)
-        if (own[std::size_t(c)]) add_u(std::size_t(c));
+      for_own([&](std::size_t i) {
+        if (m_is_cand[i]) add_u(i);
+      });
     } else {
       for (std::size_t q = m0 + 1; q < u0; q += 2) add_u(std::size_t(mine[q]));
     }
@@ -1278,8 +1284,9 @@ private:
     if (m_cfg.row_updates && m_fast.size() + m_added.size() + m_moved.size() <= limit) return Rebuild::rows;
     // A full rebuild lists every candidate at its current position.
     mine.clear();
-    for (index_t c : m_cand)
-      if (own[std::size_t(c)]) add_u(std::size_t(c));
+    for_own([&](std::size_t i) {
+      if (m_is_cand[i]) add_u(i);
+    });
     d.comm->allgather(mine, d.all, d.counts);
     for (std::size_t c = 0; c < d.all.size(); c += 4) {
       const std::size_t i = std::size_t(d.all[c]);
@@ -1389,6 +1396,14 @@ private:
     }
   }
 
+  // Distributed: this rank's candidates, ascending (after each change of
+  // the candidates or of the ownership).
+  void refresh_own_cand() {
+    if (!m_dist.comm) return;
+    m_dist.own_cand.clear();
+    for (index_t i : m_cand)
+      if (m_dist.owned[std::size_t(i)]) m_dist.own_cand.push_back(i);
+  }
   bool moved_off(const NodeState<T>& s, std::size_t i, T h2) const {
     const T dx = s.X.x[i] + s.u.x[i] - m_x0.x[i], dy = s.X.y[i] + s.u.y[i] - m_x0.y[i],
             dz = s.X.z[i] + s.u.z[i] - m_x0.z[i];
@@ -1470,6 +1485,7 @@ private:
       m_cand = std::move(cand);
       for (index_t i : m_added) m_is_cand[std::size_t(i)] = 1;
       for (std::size_t a = 0; a < m_cand.size(); ++a) m_slot[std::size_t(m_cand[a])] = index_t(a);
+      refresh_own_cand();
     }
     std::vector<index_t> upd;
     upd.reserve(m_moved.size() + m_added.size());
@@ -1731,10 +1747,12 @@ private:
         o = PairOut{};
       }
     } else {
-#pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
-      for (std::size_t a = 0; a < nc; ++a) {
-        const std::size_t i = std::size_t(m_cand[a]);
-        if (own && !own[i]) continue;  // another rank's node
+      // Distributed: this rank's candidates only.
+      const std::size_t m = own ? m_dist.own_cand.size() : nc;
+#pragma omp parallel for if (m > detail::omp_min_items) schedule(static)
+      for (std::size_t q = 0; q < m; ++q) {
+        const std::size_t i = std::size_t(own ? m_dist.own_cand[q] : m_cand[q]);
+        const std::size_t a = own ? std::size_t(m_slot[i]) : q;
         // The touch flags (a byte per pair) spare the records of open pairs:
         // most listed pairs of an intact PD body are open.
         vec F = vec::Zero(), t = vec::Zero();
@@ -1775,10 +1793,10 @@ private:
       w.force = Vec3d(w.sum[0].value(), w.sum[1].value(), w.sum[2].value());
     }
     if (added) return;
-#pragma omp parallel for if (nc > detail::omp_min_items) schedule(static)
-    for (std::size_t a = 0; a < nc; ++a) {
-      const std::size_t i = std::size_t(m_cand[a]);
-      if (own && !own[i]) continue;
+    const std::size_t m = own ? m_dist.own_cand.size() : nc;
+#pragma omp parallel for if (m > detail::omp_min_items) schedule(static)
+    for (std::size_t q = 0; q < m; ++q) {
+      const std::size_t i = std::size_t(own ? m_dist.own_cand[q] : m_cand[q]);
       s.f.x[i] += m_fc.x[i];
       s.f.y[i] += m_fc.y[i];
       s.f.z[i] += m_fc.z[i];
@@ -1835,6 +1853,7 @@ private:
     std::vector<index_t> seen_intact;           // per node: intact count at its last scan for breaks
     std::vector<std::vector<index_t>> send, recv;  // per rank: the pairs' nodes sent, received
     std::vector<index_t> rows;                  // candidate slots whose row holds a pair of this rank
+    std::vector<index_t> own_cand;              // this rank's candidates, ascending
     std::vector<std::vector<double>> sbuf, rbuf;
     std::vector<double> mine, all;
     std::vector<int> counts;
