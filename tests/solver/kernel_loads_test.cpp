@@ -126,7 +126,8 @@ TEST_CASE_TEMPLATE("contact pairs: whole blocks of pairs and the rows give bitwi
   // On one thread the blocks sum each node's pairs as they go, on two
   // threads gather() sums them afterwards, and the rows always do the
   // latter: the three must agree to the bit, with a floor or without.
-  for (const auto& [bonded_half, floor] : {std::pair{false, true}, std::pair{true, true}, std::pair{false, false}}) {
+  for (const auto& c : {std::pair{false, true}, std::pair{true, true}, std::pair{false, false}}) {
+    const bool bonded_half = c.first, floor = c.second;
     CAPTURE(bonded_half);
     CAPTURE(floor);
     const auto r = run_packing<T>("gather", 1, "rows", bonded_half, floor);

@@ -756,7 +756,11 @@ private:
   // a mask on the results (an open lane stores a zero history and a zero
   // force). For lists whose pairs mostly touch (granular packings) with
   // one material class and equal radii (block_pairs_ok()). A touching
-  // pair's arithmetic is eval_lanes' own (the same bits). A block
+  // pair's arithmetic is eval_lanes' own, written out again: the same
+  // statements give the same bits (kernel_loads_test). One inline function
+  // called by both was tried (session 17) and broke them, because GCC
+  // fuses multiplies and adds into FMAs (-ffp-contract=fast, its default)
+  // differently in each function it is inlined into. A block
   // with a pair that has a bond index asks `bonded(p)` first, as the row
   // loop does. Scatter (one thread, the whole list in one call): each
   // touching pair is also added to its two nodes' sums in m_acc, in
