@@ -265,7 +265,7 @@ public:
     for (auto* l : {&m_dist.send, &m_dist.recv}) l->assign(std::size_t(P), {});
     for (auto* b : {&m_dist.sbuf, &m_dist.rbuf}) b->assign(std::size_t(P), {});
     m_dist.halo_stale = true;
-    refresh_own_cand();
+    m_dist.own_cand_of = std::size_t(-1);  // made afresh at the next use
     m_built = false;  // the next evaluation lists afresh (the same touching pairs)
   }
   /// Solver::gather_state's contact part (collective): every node's
@@ -345,7 +345,7 @@ public:
   /// Distributed: this rank's candidates (another rank's node gets its
   /// angular velocity from its owner where a pair here reads it).
   FreeRotations<T> rotations(const NodeState<T>& s, const std::vector<index_t>& intact) {
-    return FreeRotations<T>{m_omega, m_tq, s.mass, m_dist.comm ? m_dist.own_cand : m_cand, intact, m_r2};
+    return FreeRotations<T>{m_omega, m_tq, s.mass, m_dist.comm ? own_candidates() : m_cand, intact, m_r2};
   }
 
   /// The contact law (a copy of the one the solver was given).
@@ -381,7 +381,6 @@ public:
       m_slot[i] = index_t(a);
       set3(m_x0, i, pos(s, i));
     }
-    refresh_own_cand();
     build_pairs(s, fam);
     for (WallData& w : m_walls) build_wall(w, true);
     m_built = true;
@@ -1400,13 +1399,19 @@ private:
     }
   }
 
-  // Distributed: this rank's candidates, ascending (after each change of
-  // the candidates or of the ownership).
-  void refresh_own_cand() {
-    if (!m_dist.comm) return;
-    m_dist.own_cand.clear();
-    for (index_t i : m_cand)
-      if (m_dist.owned[std::size_t(i)]) m_dist.own_cand.push_back(i);
+  // Distributed: this rank's candidates, ascending. A distributed run's
+  // candidates only grow (bonds do not heal; rebuild() and update_rows()
+  // add to them), so the list is made afresh when their count has changed,
+  // or the ownership (distribute()).
+  const std::vector<index_t>& own_candidates() {
+    Dist& d = m_dist;
+    if (d.own_cand_of != m_cand.size()) {
+      d.own_cand.clear();
+      for (index_t i : m_cand)
+        if (d.owned[std::size_t(i)]) d.own_cand.push_back(i);
+      d.own_cand_of = m_cand.size();
+    }
+    return d.own_cand;
   }
   bool moved_off(const NodeState<T>& s, std::size_t i, T h2) const {
     const T dx = s.X.x[i] + s.u.x[i] - m_x0.x[i], dy = s.X.y[i] + s.u.y[i] - m_x0.y[i],
@@ -1489,7 +1494,6 @@ private:
       m_cand = std::move(cand);
       for (index_t i : m_added) m_is_cand[std::size_t(i)] = 1;
       for (std::size_t a = 0; a < m_cand.size(); ++a) m_slot[std::size_t(m_cand[a])] = index_t(a);
-      refresh_own_cand();
     }
     std::vector<index_t> upd;
     upd.reserve(m_moved.size() + m_added.size());
@@ -1752,10 +1756,11 @@ private:
       }
     } else {
       // Distributed: this rank's candidates only.
-      const std::size_t m = own ? m_dist.own_cand.size() : nc;
+      const std::vector<index_t>& nodes = own ? own_candidates() : m_cand;
+      const std::size_t m = nodes.size();
 #pragma omp parallel for if (m > detail::omp_min_items) schedule(static)
       for (std::size_t q = 0; q < m; ++q) {
-        const std::size_t i = std::size_t(own ? m_dist.own_cand[q] : m_cand[q]);
+        const std::size_t i = std::size_t(nodes[q]);
         const std::size_t a = own ? std::size_t(m_slot[i]) : q;
         // The touch flags (a byte per pair) spare the records of open pairs:
         // most listed pairs of an intact PD body are open.
@@ -1797,10 +1802,11 @@ private:
       w.force = Vec3d(w.sum[0].value(), w.sum[1].value(), w.sum[2].value());
     }
     if (added) return;
-    const std::size_t m = own ? m_dist.own_cand.size() : nc;
+    const std::vector<index_t>& nodes = own ? own_candidates() : m_cand;
+    const std::size_t m = nodes.size();
 #pragma omp parallel for if (m > detail::omp_min_items) schedule(static)
     for (std::size_t q = 0; q < m; ++q) {
-      const std::size_t i = std::size_t(own ? m_dist.own_cand[q] : m_cand[q]);
+      const std::size_t i = std::size_t(nodes[q]);
       s.f.x[i] += m_fc.x[i];
       s.f.y[i] += m_fc.y[i];
       s.f.z[i] += m_fc.z[i];
@@ -1857,7 +1863,8 @@ private:
     std::vector<index_t> seen_intact;           // per node: intact count at its last scan for breaks
     std::vector<std::vector<index_t>> send, recv;  // per rank: the pairs' nodes sent, received
     std::vector<index_t> rows;                  // candidate slots whose row holds a pair of this rank
-    std::vector<index_t> own_cand;              // this rank's candidates, ascending
+    std::vector<index_t> own_cand;              // this rank's candidates, ascending (own_candidates())
+    std::size_t own_cand_of = std::size_t(-1);  // the candidate count it was made from
     std::vector<std::vector<double>> sbuf, rbuf;
     std::vector<double> mine, all;
     std::vector<int> counts;
