@@ -45,10 +45,6 @@
 #include <string>
 #include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace {
 
 constexpr double kD = 0.05, kT = 0.025;
@@ -166,10 +162,7 @@ int main(int argc, char** argv) {
     else usage("unknown option " + k);
     if (v < 1) usage(k + " must be >= 1, got " + argv[a]);
   }
-  int threads = 1;
-#ifdef _OPENMP
-  threads = omp_get_max_threads();
-#endif
+  const int threads = pdem::detail::max_threads();
   using Law = pdem::Pmb<double>;
   const double h = kD / per_d;
   pdem::Scene scene(h);

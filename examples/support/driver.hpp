@@ -160,11 +160,10 @@ BilinearSoftening<T> make_law(const MaterialOptions& m, double h) {
 inline int set_threads(int n) {
 #ifdef _OPENMP
   if (n > 0) omp_set_num_threads(n);
-  return omp_get_max_threads();
 #else
   (void)n;
-  return 1;
 #endif
+  return pdem::detail::max_threads();
 }
 
 /// Creates `dir` and checks that a file can be written in it. Throws

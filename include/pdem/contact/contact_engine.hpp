@@ -1224,15 +1224,17 @@ private:
     const std::size_t m0 = mine.size();
     mine.push_back(0.0);
     const T h2 = T(half * half);
-    // (This rank's candidates: its own nodes that are candidates, ascending,
-    // as in m_cand.)
+    // This rank's candidates, ascending (m_is_cand is m_cand's membership
+    // here: the new ones above join both at the next rebuild).
+    const std::vector<index_t>& cands = own_candidates();
     if (!full)
-      for_own([&](std::size_t i) {
-        if (m_is_cand[i] && moved_off(s, i, T(0.25) * h2)) {
+      for (index_t c : cands) {
+        const std::size_t i = std::size_t(c);
+        if (moved_off(s, i, T(0.25) * h2)) {
           mine.push_back(double(i));
           mine.push_back(moved_off(s, i, h2) ? 1.0 : 0.0);
         }
-      });
+      }
     mine[m0] = double((mine.size() - m0 - 1) / 2);
     // Displacements: of every candidate of this rank for a full rebuild,
     // else of the new and the moved ones.
@@ -1245,9 +1247,7 @@ private:
     const std::size_t u0 = mine.size();
     mine.push_back(0.0);
     if (full) {
-      for_own([&](std::size_t i) {
-        if (m_is_cand[i]) add_u(i);
-      });
+      for (index_t c : cands) add_u(std::size_t(c));
     } else {
       for (std::size_t q = m0 + 1; q < u0; q += 2) add_u(std::size_t(mine[q]));
     }
@@ -1287,9 +1287,7 @@ private:
     if (m_cfg.row_updates && m_fast.size() + m_added.size() + m_moved.size() <= limit) return Rebuild::rows;
     // A full rebuild lists every candidate at its current position.
     mine.clear();
-    for_own([&](std::size_t i) {
-      if (m_is_cand[i]) add_u(i);
-    });
+    for (index_t c : cands) add_u(std::size_t(c));
     d.comm->allgather(mine, d.all, d.counts);
     for (std::size_t c = 0; c < d.all.size(); c += 4) {
       const std::size_t i = std::size_t(d.all[c]);
@@ -1445,17 +1443,11 @@ private:
     for (index_t i : m_fast) m_is_fast[std::size_t(i)] = 0;
     m_fast.clear();
 
-    int nt = 1;
-#ifdef _OPENMP
-    if (nc > omp_min_items) nt = omp_get_max_threads();
-#endif
+    const int nt = nc > omp_min_items ? detail::max_threads() : 1;
     std::vector<PairBlock> blk(static_cast<std::size_t>(nt));
 #pragma omp parallel num_threads(nt)
     {
-      int t = 0;
-#ifdef _OPENMP
-      t = omp_get_thread_num();
-#endif
+      const int t = detail::thread_num();
       const std::size_t b0 = nc * std::size_t(t) / std::size_t(nt), b1 = nc * std::size_t(t + 1) / std::size_t(nt);
       PairBlock& out = blk[std::size_t(t)];
       std::vector<index_t> row;

@@ -34,6 +34,16 @@ inline int max_threads() noexcept {
 #endif
 }
 
+/// This thread's number in its team (0 outside a parallel region or
+/// without OpenMP).
+inline int thread_num() noexcept {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
 /// K sums over i in [0, n) of f(i, acc) (which adds into acc), in fixed
 /// blocks summed in order: the result does not depend on the thread count.
 template <int K, class F>

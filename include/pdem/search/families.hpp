@@ -2,16 +2,13 @@
 /// Peridynamic families in compressed rows (CSR), and the rule that decides
 /// who belongs to a family (docs/model.md 1).
 
+#include <pdem/detail/parallel.hpp>
 #include <pdem/errors.hpp>
 #include <pdem/types.hpp>
 
 #include <algorithm>
 #include <span>
 #include <vector>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace pdem {
 
@@ -64,17 +61,11 @@ Families build_rows(const PointSet& pts, double delta, Gen&& gen) {
   const std::size_t n = pts.size();
   Families fam;
   fam.offsets.assign(n + 1, 0);
-  int nt = 1;
-#ifdef _OPENMP
-  nt = omp_get_max_threads();
-#endif
+  const int nt = detail::max_threads();
   std::vector<std::vector<index_t>> block(nt);
 #pragma omp parallel num_threads(nt)
   {
-    int t = 0;
-#ifdef _OPENMP
-    t = omp_get_thread_num();
-#endif
+    const int t = detail::thread_num();
     const std::size_t b0 = n * t / nt, b1 = n * (t + 1) / nt;
     std::vector<index_t> cand;
     auto& out = block[t];
