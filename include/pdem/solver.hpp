@@ -769,8 +769,9 @@ public:
   /// How the last contact evaluation walked its pair list: "blocks" (whole
   /// blocks of consecutive pairs, touching or not: granular packings),
   /// "rows" (the touching pairs queued row by row), or "none". Blocks may
-  /// run where 3 in 4 listed pairs touch, and are kept if a timed trial
-  /// finds them faster; PDEM_CONTACT_PAIRS forces one (docs/performance.md).
+  /// run where 1 in 8 listed pairs touch, and are kept in each eighth of
+  /// the touching share where a timed trial finds them faster;
+  /// PDEM_CONTACT_PAIRS forces one (docs/performance.md).
   /// The same bits either way.
   const char* contact_pair_walk() const noexcept {
     if constexpr (Contact::enabled) return m_contact.pair_walk();

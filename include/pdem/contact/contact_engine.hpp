@@ -230,8 +230,9 @@ public:
     // One of the walks' timed trials: the pairs and their sums per node
     // (which the blocks on one thread do as they go).
     if (!m_dist.comm && walk_on_trial(m_pi.size())) {
+      const int band = walk_band(m_pi.size());
       const double t = detail::seconds(evaluate);
-      time_walk(m_walked_blocks, t);
+      time_walk(band, m_walked_blocks, t);
     } else {
       evaluate();
     }
@@ -591,44 +592,57 @@ private:
         detail::env_choice("PDEM_CONTACT_LOADS", {"gather", "scalar"}, "the faster in a timed trial");
     m_loads = forced == "gather" ? Loads::gather : forced == "scalar" ? Loads::scalar : Loads::unset;
     const std::string walk =
-        detail::env_choice("PDEM_CONTACT_PAIRS", {"blocks", "rows"}, "blocks where 3 in 4 listed pairs touch");
+        detail::env_choice("PDEM_CONTACT_PAIRS", {"blocks", "rows"}, "the faster in a timed trial where 1 in 8 listed pairs touch");
     m_walk = walk == "blocks" ? Walk::blocks : walk == "rows" ? Walk::rows : Walk::unset;
   }
   // How the pair loop walks the list: by rows, queuing the touching pairs
   // for eval_lanes, or in whole blocks of consecutive pairs (eval_blocks).
-  // unset: the blocks may run when the last evaluation found at least 3 in
-  // 4 listed pairs touching (a granular packing) and the list allows them
-  // (with fewer touching they evaluate open pairs for nothing); the first
-  // 16 such evaluations alternate between the two walks, each timed, and
-  // the blocks are kept unless the rows were faster (the vector loop's
-  // gathers are priced differently by each core). PDEM_CONTACT_PAIRS=
-  // blocks|rows forces one. The same bits either way.
+  // unset: by the share of listed pairs that touched at the last
+  // evaluation, in eighths (walk_band()). Below 1 in 8 the rows walk (the
+  // blocks would evaluate open pairs for nothing: a PD scene's list). In
+  // each higher band, where the list allows the blocks, the first 16
+  // evaluations alternate between the two walks, each timed, and the
+  // blocks are kept there unless the rows were faster: what the blocks
+  // cost does not depend on how many pairs touch, what the rows cost does,
+  // and the vector loop's gathers are priced differently by each core. A
+  // packing that opens (or closes) is timed again in each band it enters.
+  // PDEM_CONTACT_PAIRS=blocks|rows forces one. The same bits either way.
   enum class Walk { unset, rows, blocks };
+  static constexpr int kWalkBands = 8;
+  struct WalkBand {
+    int trials = 0;                  // timed evaluations so far (of 16)
+    double t[2] = {0.0, 0.0};        // their seconds: blocks, rows
+    bool blocks_faster = true;
+  };
   Walk m_walk = Walk::unset;
   std::size_t m_pair_active = 0;  // touching pairs of the last evaluation
   bool m_walked_blocks = false;   // the last evaluation took eval_blocks
   bool m_evaluated = false;       // a pair loop has run
   bool m_bonded_pairs = false;    // whether a listed pair has a bond
-  int m_walk_trials = 0;          // timed evaluations so far (of 16)
-  double m_walk_t[2] = {0.0, 0.0};  // their seconds: blocks, rows
-  bool m_blocks_faster = true;
+  WalkBand m_bands[kWalkBands];
+  // The band of the last evaluation's touching share: floor(8 active / np).
+  int walk_band(std::size_t np) const {
+    return np == 0 ? 0 : int(std::min<std::size_t>(kWalkBands - 1, kWalkBands * m_pair_active / np));
+  }
   bool may_block(std::size_t np) const {
     return m_walk != Walk::rows && np >= std::size_t(kLanes) && block_pairs_ok() &&
-           (m_walk == Walk::blocks || 4 * m_pair_active >= 3 * np);
+           (m_walk == Walk::blocks || walk_band(np) > 0);
   }
-  // Whether the next evaluation is one of the 16 timed ones.
+  // Whether the next evaluation is one of its band's 16 timed ones.
   bool walk_on_trial(std::size_t np) const {
-    return m_walk == Walk::unset && m_walk_trials < 16 && may_block(np);
+    return m_walk == Walk::unset && may_block(np) && m_bands[walk_band(np)].trials < 16;
   }
   bool blocks_now(std::size_t np) const {
     if (!may_block(np)) return false;
     if (m_walk == Walk::blocks) return true;
-    return m_walk_trials < 16 ? m_walk_trials % 2 == 0 : m_blocks_faster;
+    const WalkBand& b = m_bands[walk_band(np)];
+    return b.trials < 16 ? b.trials % 2 == 0 : b.blocks_faster;
   }
-  // Counts a timed evaluation (`blocks`: it took the blocks).
-  void time_walk(bool blocks, double t) {
-    m_walk_t[blocks ? 0 : 1] += t;
-    if (++m_walk_trials == 16) m_blocks_faster = m_walk_t[0] <= m_walk_t[1];
+  // Counts a timed evaluation of band `band` (`blocks`: it took the blocks).
+  void time_walk(int band, bool blocks, double t) {
+    WalkBand& b = m_bands[band];
+    b.t[blocks ? 0 : 1] += t;
+    if (++b.trials == 16) b.blocks_faster = b.t[0] <= b.t[1];
   }
   double m_trial_gather = 0.0, m_trial_scalar = 0.0;  // seconds so far
   long long m_trials = 0;                              // batches so far
