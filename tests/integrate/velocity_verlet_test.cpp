@@ -9,7 +9,9 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <vector>
 
 namespace {
 
@@ -226,4 +228,71 @@ TEST_CASE("Verlet: NodeState::spans advance their nodes exactly as a whole-state
   }
   CHECK(same == 1022);
   CHECK(untouched == n - 1022);
+}
+
+// The rotation half kick (docs/model.md 3): every free candidate (no intact
+// bond) gets omega += h tau / I with I = 2/5 m r^2, every bonded candidate
+// rests, every other node is left alone; f is called once per free node.
+// Candidates that are consecutive nodes take a vectorised loop by node
+// number (FreeRotations::free_run), others the loop over the list: both
+// against the definition, on 1 and 2 threads (bitwise equal to each other).
+TEST_CASE_TEMPLATE("Verlet: the rotation half kick turns each free candidate by h tau / (2/5 m r^2), once, and "
+                   "stops the bonded ones, for consecutive and scattered candidates",
+                   T, float, double) {
+  const std::size_t n = 9000;  // above the threads' threshold
+  std::vector<T> mass(n), r2(n);
+  std::vector<pdem::index_t> intact(n);
+  pdem::Field3<T> tq, omega0;
+  tq.resize(n);
+  omega0.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    mass[i] = T(1e-3 * (1.0 + 0.01 * double(i % 17)));
+    r2[i] = T(1e-6 * (1.0 + 0.02 * double(i % 5)));
+    intact[i] = i % 7 == 0 ? pdem::index_t(1 + i % 3) : 0;
+    for (int c = 0; c < 3; ++c) {
+      tq[c][i] = T(1e-6 * std::sin(double(3 * i + c)));
+      omega0[c][i] = T(std::cos(double(5 * i + c)));
+    }
+  }
+  std::vector<pdem::index_t> run, scattered;
+  for (std::size_t i = 500; i < 8700; ++i) run.push_back(pdem::index_t(i));
+  for (std::size_t i = 1; i < n; i += 3) scattered.push_back(pdem::index_t(i));
+  const T h = T(2.5e-7);
+  for (const auto* nodes : {&run, &scattered}) {
+    pdem::Field3<T> got[2];
+    for (int threads : {1, 2}) {
+      pdem::test::ThreadCount tc(threads);
+      pdem::Field3<T>& omega = got[threads - 1];
+      omega = omega0;
+      pdem::FreeRotations<T> r{omega, tq, mass, *nodes, intact, r2};
+      pdem::VelocityVerlet::kick_rotation(r, h);
+      // The calls: a counter per node through the generic loop's callable
+      // (a lambda holding a move-only object is not copyable).
+      std::vector<int> calls(n, 0);
+      auto counter = [&calls, own = std::make_unique<int>(0)](std::size_t i) { ++calls[i]; };
+      pdem::Field3<T> scratch = omega0;
+      pdem::FreeRotations<T> rc{scratch, tq, mass, *nodes, intact, r2};
+      rc.for_each_free(counter);
+      std::vector<std::uint8_t> listed(n, 0);
+      for (pdem::index_t i : *nodes) listed[std::size_t(i)] = 1;
+      std::size_t wrong = 0, wrong_calls = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const bool free = listed[i] && intact[i] == 0;
+        wrong_calls += calls[i] != (free ? 1 : 0) ? 1 : 0;
+        const double c = double(h) / (0.4 * double(mass[i]) * double(r2[i]));
+        for (int k = 0; k < 3; ++k) {
+          const double want = !listed[i]  ? double(omega0[k][i])
+                              : !free     ? 0.0
+                                          : double(omega0[k][i]) + c * double(tq[k][i]);
+          const double tol = (sizeof(T) == 4 ? 1e-6 : 1e-14) * std::max(1.0, std::abs(want));
+          wrong += std::abs(double(omega[k][i]) - want) <= tol ? 0 : 1;
+        }
+      }
+      CAPTURE(nodes->size());
+      CAPTURE(threads);
+      CHECK(wrong == 0);
+      CHECK(wrong_calls == 0);
+    }
+    for (int k = 0; k < 3; ++k) CHECK(got[0][k] == got[1][k]);
+  }
 }

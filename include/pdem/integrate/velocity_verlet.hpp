@@ -46,11 +46,17 @@ struct VelocityVerlet {
   /// omega += h tau / I for every free node.
   template <class T>
   static void kick_rotation(FreeRotations<T>& r, T h) {
-    r.for_each_free([&r, h](std::size_t i) {
-      const T c = h / r.inertia(i);
-      r.omega.x[i] += c * r.torque.x[i];
-      r.omega.y[i] += c * r.torque.y[i];
-      r.omega.z[i] += c * r.torque.z[i];
+    // Through the arrays' pointers: a store through a vector reference
+    // could change the other vectors' data pointers, as far as the
+    // compiler knows, which keeps it from vectorising the loop.
+    T *ox = r.omega.x.data(), *oy = r.omega.y.data(), *oz = r.omega.z.data();
+    const T *tx = r.torque.x.data(), *ty = r.torque.y.data(), *tz = r.torque.z.data();
+    const T *m = r.mass.data(), *r2 = r.radius2.data();
+    r.for_each_free([=](std::size_t i) {
+      const T c = h / (T(0.4) * m[i] * r2[i]);  // FreeRotations::inertia(i)
+      ox[i] += c * tx[i];
+      oy[i] += c * ty[i];
+      oz[i] += c * tz[i];
     });
   }
 
