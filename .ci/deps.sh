@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what pdem needs to build, test, benchmark and plot, on Debian or
 # Ubuntu. Does nothing when everything is there.
+#   bash .ci/deps.sh [extra-package ...]
 #   as root:   apt-get update + apt-get install of the missing packages only
 #   otherwise: prints the `sudo apt-get install ...` line and exits 1
 set -euo pipefail
@@ -11,8 +12,10 @@ set -euo pipefail
 # (examples/ only; not dependencies of the pdem package).
 # libopenmpi-dev, openmpi-bin: the optional MPI layer pdem::mpi and its
 # tests (ctest label mpi); the serial library builds without them.
+# Extra package names given as arguments are added (.ci/run: clang and
+# libomp-dev for its Clang stage).
 packages=(cmake make g++ libeigen3-dev libnanoflann-dev doctest-dev libbenchmark-dev gnuplot-nox python3
-          libcli11-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin)
+          libcli11-dev nlohmann-json3-dev libopenmpi-dev openmpi-bin "$@")
 
 if ! command -v dpkg-query >/dev/null 2>&1; then
   echo "deps: not a Debian-based system; install by hand: a C++20 compiler with OpenMP," \

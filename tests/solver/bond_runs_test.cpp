@@ -320,7 +320,9 @@ TEST_CASE_TEMPLATE("bond runs: a damaging run is bitwise the same on 1 and 2 thr
     return pulled_bar<Law>(true, 150);
   };
   const auto a = run(1, "exact");
-  for (auto [threads, loop] : {std::pair{2, "exact"}, {1, "blocks"}, {2, "blocks"}}) {
+  for (const auto& tl : {std::pair{2, "exact"}, {1, "blocks"}, {2, "blocks"}}) {
+    const int threads = tl.first;  // not a structured binding: Clang 14 refuses those in CAPTURE
+    const char* loop = tl.second;
     CAPTURE(threads);
     CAPTURE(loop);
     const auto b = run(threads, loop);
