@@ -294,9 +294,16 @@ public:
     static_assert(std::is_arithmetic_v<history_type> && sizeof(history_type) <= 4,
                   "pdem::Solver::gather_state: the bond history must be a number that a double holds exactly");
     const std::size_t n = m_state.size();
-    std::vector<double> mine, all;
-    std::vector<int> counts;
+    std::vector<double>& mine = m_dist.mine;
+    std::vector<double>& all = m_dist.all;
+    std::vector<int>& counts = m_dist.counts;
     const int me = m_dist.comm->rank();
+    std::size_t size = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (m_dist.owner[i] == me)
+        size += 10 + (histories ? std::size_t(m_fam.offsets[i + 1] - m_fam.offsets[i]) : 0);
+    mine.clear();
+    mine.reserve(size);
     for (std::size_t i = 0; i < n; ++i) {
       if (m_dist.owner[i] != me) continue;
       for (const auto* f : {&m_state.u, &m_state.v, &m_state.f}) {
@@ -1654,6 +1661,8 @@ private:
     std::vector<int> owner;  // per node
     std::vector<std::vector<index_t>> send, recv;
     std::vector<std::vector<double>> sbuf, rbuf;
+    std::vector<double> mine, all;  // gather_state's buffers, kept: a driver gathers again and again
+    std::vector<int> counts;
   };
   DistBonds m_dist;
   // Lattice stencil (build_stencil): the offset id of each bond (m_sid) and
