@@ -32,7 +32,9 @@ struct FreeRotations {
   const std::vector<T>& radius2;     ///< squared contact radius r^2 of every node [m^2]
 
   /// Moment of inertia of node i, a solid sphere: 2/5 m r^2 [kg m^2].
-  T inertia(std::size_t i) const noexcept { return T(0.4) * mass[i] * radius2[i]; }
+  T inertia(std::size_t i) const noexcept { return sphere_inertia(mass[i], radius2[i]); }
+  /// The same from a mass and a squared radius (for loops over raw arrays).
+  static T sphere_inertia(T m, T r2) noexcept { return T(0.4) * m * r2; }
 
   /// Calls f(i) for every free node i (no intact bond), under OpenMP: f
   /// must write only node i. Bonded candidates get omega = 0.

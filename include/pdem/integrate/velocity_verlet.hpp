@@ -53,7 +53,7 @@ struct VelocityVerlet {
     const T *tx = r.torque.x.data(), *ty = r.torque.y.data(), *tz = r.torque.z.data();
     const T *m = r.mass.data(), *r2 = r.radius2.data();
     r.for_each_free([=](std::size_t i) {
-      const T c = h / (T(0.4) * m[i] * r2[i]);  // FreeRotations::inertia(i)
+      const T c = h / FreeRotations<T>::sphere_inertia(m[i], r2[i]);
       ox[i] += c * tx[i];
       oy[i] += c * ty[i];
       oz[i] += c * tz[i];
