@@ -183,8 +183,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   const io::Window frame{-1.6 * D, 1.6 * D, -0.1 * D, 3.1 * D};  // section images: the stack and its surroundings
   std::vector<Json> snap_list;
   keep_jsons(ck, "snapshots", snap_list);
-  auto snapshot = [&](const std::string& tag, const std::string& title) {
-    ranks().observe(s, true);
+  auto snapshot = [&](const std::string& tag, const std::string& title) {  // collective under mpirun
     Json e = damage_snapshot(rec, s, out, tag, title, section_nodes, frame, h);
     e["wall_displacement_m"] = displacement();
     e["top_wall_force_N"] = top_force();
@@ -210,13 +209,11 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   ck.keep("before_disp", before_disp);
   ck.keep("before_time", before_time);
   ck.keep("before_step", before_step);
-  auto roll = [&] {
-    ranks().observe(s, true);  // the stress reads the bond histories
+  auto roll = [&] {  // collective under mpirun; the sections are rank 0's
     replace_snapshot(s, out, "before_crack", "state");
-    const auto sig = s.stress();
-    before_xx = io::take_section(s, section_nodes, sig[0], frame);
-    before_yy = io::take_section(s, section_nodes, sig[1], frame);
-    before_phi = io::take_section(s, section_nodes, s.damage(), frame);
+    before_xx = io::collect_section(s, section_nodes, [&](auto l) { return s.stress(l)[0]; }, frame);
+    before_yy = io::collect_section(s, section_nodes, [&](auto l) { return s.stress(l)[1]; }, frame);
+    before_phi = io::collect_section(s, section_nodes, [&](auto l) { return s.damage(l); }, frame);
     before_disp = displacement();
     before_time = s.time();
     before_step = s.step_count();

@@ -196,8 +196,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   keep_jsons(ck, "snapshots", snap_list);
   clock.setup_done();
 
-  auto snapshot = [&](const std::string& tag, const std::string& title) {
-    ranks().observe(s, true);
+  auto snapshot = [&](const std::string& tag, const std::string& title) {  // collective under mpirun
     Json e = damage_snapshot(rec, s, out, tag, title, section_nodes, frame, h);
     e["axial_strain"] = strain();
     e["tensile_stress_Pa"] = load() / area;
@@ -222,11 +221,11 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   ck.keep("peak_pending", peak_pending);
   keep_section(ck, "peak_section", peak_section);
   keep_section(ck, "peak_softening", peak_softening);
-  auto write_peak = [&] {
-    ranks().observe(s, true);
+  auto write_peak = [&] {  // collective under mpirun; the sections are rank 0's
     replace_snapshot(s, out, "dc_peak", "peak");
-    peak_section = io::take_section(s, section_nodes, s.damage(), frame);
-    peak_softening = io::take_section(s, section_nodes, observe::mean_bond_damage(s), frame);
+    peak_section = io::collect_section(s, section_nodes, [&](auto l) { return s.damage(l); }, frame);
+    peak_softening =
+        io::collect_section(s, section_nodes, [&](auto l) { return observe::mean_bond_damage(s, l); }, frame);
     peak_snap_strain = strain();
     peak_snap_stress = load() / area;
     last_peak_write = s.step_count();

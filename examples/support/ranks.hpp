@@ -3,13 +3,14 @@
 /// under mpirun"). Built with pdem::mpi (PDEM_EXAMPLES_MPI), a driver
 /// started by mpirun initialises MPI and distributes its solver over the
 /// ranks (Solver::distribute, a bisection across the lattice rows); each
-/// rank steps its own nodes, bitwise as the serial run. Observation is
-/// replicated: before the driver reads the state (records, snapshots,
-/// summaries), Solver::gather_state brings every rank the whole state, so
-/// every rank computes the same outputs as the serial run. Rank 0 writes
-/// them into --out and prints; the other ranks write theirs into a private
-/// scratch directory, removed at exit, and print nothing. Started without
-/// mpirun, a driver is the serial program it always was.
+/// rank steps its own nodes, bitwise as the serial run. Every rank runs
+/// the driver's loop: the records read global values (collective exact
+/// sums), and the snapshots and sections are computed by the nodes'
+/// owners and written by rank 0 (io::Recorder, io::collect_section:
+/// Solver::collect), so no rank gathers the whole state for them. Rank 0
+/// writes into --out and prints; the other ranks write their small outputs
+/// into a private scratch directory, removed at exit, and print nothing.
+/// Started without mpirun, a driver is the serial program it always was.
 ///
 /// @code
 /// int main(int argc, char** argv) {

@@ -336,6 +336,76 @@ public:
     m_energy.gathered(*this);
   }
 
+  /// Values of the nodes `nodes` on rank `root`, each node's computed on
+  /// its owner: how an output that one rank writes (a whole VTU frame, a
+  /// section) reads a distributed run without gather_state().
+  /// `fill(mine, out)` appends `width` values for each node of `mine` to
+  /// `out`, node after node; `mine` is the sublist of `nodes` this rank
+  /// owns, in their order (serially: `nodes` itself). Returns, on `root`,
+  /// the table of nodes.size() rows of `width` values in the order of
+  /// `nodes`; elsewhere an empty vector. Collective in a distributed run
+  /// (one integer reduction and one gather of 1 + width doubles a node).
+  /// The values travel as doubles, so a float, a double and an integer
+  /// below 2^53 arrive as they left: the table is the one the serial run's
+  /// fill(nodes, out) writes, bit for bit, whenever each value reads only
+  /// what the step keeps current on the owner (its own state, and the
+  /// bond ghosts' displacements: damage, stress, positions, velocities;
+  /// docs/scaling.md, "Outputs by the owners").
+  template <class Fill>
+  std::vector<double> collect(std::span<const index_t> nodes, std::size_t width, Fill&& fill, int root = 0) const {
+    const int P = m_dist.comm ? m_dist.comm->size() : 1;
+    if (root < 0 || root >= P)
+      throw InvalidArgument("Solver::collect root", std::to_string(root), "must be a rank in [0, " + std::to_string(P) + ")");
+    const std::size_t n = m_state.size();
+    for (std::size_t q = 0; q < nodes.size(); ++q)
+      if (nodes[q] < 0 || std::size_t(nodes[q]) >= n)
+        throw InvalidArgument("Solver::collect nodes[" + std::to_string(q) + "]", std::to_string(nodes[q]),
+                              "must be a node in [0, " + std::to_string(n) + ")");
+    std::vector<double> out;
+    if (!m_dist.comm) {
+      out.reserve(nodes.size() * width);
+      fill(nodes, out);
+      check_collected(out.size(), nodes.size(), width);
+      return out;
+    }
+    parallel::Communicator& comm = *m_dist.comm;
+    const int me = comm.rank();
+    std::vector<index_t> mine;
+    std::vector<std::size_t> at;  // positions in `nodes`
+    for (std::size_t q = 0; q < nodes.size(); ++q)
+      if (m_dist.owner[std::size_t(nodes[q])] == me) {
+        mine.push_back(nodes[q]);
+        at.push_back(q);
+      }
+    std::vector<double> vals;
+    vals.reserve(mine.size() * width);
+    fill(std::span<const index_t>(mine), vals);
+    // A fill that wrote the wrong count stops every rank alike.
+    std::int64_t bad[1] = {vals.size() != mine.size() * width ? std::int64_t(vals.size()) + 1 : 0};
+    comm.allreduce_sum(bad);
+    if (bad[0] != 0)
+      throw InvalidArgument("Solver::collect fill", "a wrong number of values",
+                            "must append width = " + std::to_string(width) + " values for each node of its list");
+    std::vector<double> buf;
+    buf.reserve(mine.size() * (width + 1));
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+      buf.push_back(double(at[k]));
+      buf.insert(buf.end(), vals.begin() + std::ptrdiff_t(k * width), vals.begin() + std::ptrdiff_t((k + 1) * width));
+    }
+    std::vector<double> all;
+    std::vector<int> counts;
+    comm.gather(buf, all, counts, root);
+    if (me != root) return out;
+    check_collected(all.size(), nodes.size(), width + 1);
+    out.assign(nodes.size() * width, 0.0);
+    for (std::size_t c = 0; c < all.size(); c += width + 1) {
+      const std::size_t q = std::size_t(all[c]);
+      std::copy(all.begin() + std::ptrdiff_t(c + 1), all.begin() + std::ptrdiff_t(c + 1 + width),
+                out.begin() + std::ptrdiff_t(q * width));
+    }
+    return out;
+  }
+
   /// Moves a distributed run to a new decomposition, mid-run (collective:
   /// every rank, the same `owner`, rules as for distribute()): the nodes
   /// that change rank take their state with them (u, v, f, bond histories
@@ -1534,6 +1604,12 @@ private:
       for (index_t g : d.recv[q])
         for (std::size_t f = 0; f < W; ++f) (f < 3 ? m_state.u : m_state.v)[int(f % 3)][std::size_t(g)] = T(d.rbuf[q][c++]);
     }
+  }
+
+  static void check_collected(std::size_t got, std::size_t nodes, std::size_t width) {
+    if (got != nodes * width)
+      throw InvalidArgument("Solver::collect fill", std::to_string(got) + " values for " + std::to_string(nodes) + " nodes",
+                            "must append width = " + std::to_string(width) + " values for each node of its list");
   }
 
   // damage() and stress() of the nodes list[0..m) (every node when null).

@@ -23,12 +23,14 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -485,6 +487,86 @@ TEST_CASE("VTU pieces: each rank writes its own nodes, bitwise the serial run's 
     CHECK(std::string(p.begin(), p.end()).find(std::string(stem) + ".pvtu") != std::string::npos);
     CHECK(std::filesystem::exists(dir / "blocks.csv"));  // written by rank 0 alone
   }
+}
+
+TEST_CASE("outputs by the owners: a whole VTU frame and sections written by rank 0 without gather_state are the "
+          "serial run's, byte for byte") {
+  const auto [rank, size] = world();
+  CAPTURE(rank);
+  CAPTURE(size);
+  constexpr int steps = 300;  // after the impact: damage, softening, contacts, stress at the rank boundaries
+  const SharedDir scratch("pdem_vtu_whole", rank, size);
+  const auto& dir = scratch.path;
+  const Reference ref(steps);
+  S s = falling_blocks();
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  s.distribute(pdem::parallel::rcb_across_rows(s, size).owner, comm);
+  s.run(steps);
+  // Every rank's copy of the others' nodes is stale here: no gather_state.
+  pdem::io::Recorder<S> rec(s, dir / "dist", "blocks");
+  rec.record();
+  const auto written = rec.snapshot("frame");
+  pdem::io::Recorder<S> oracle(ref.s, dir / ("serial_" + std::to_string(rank)), "serial");
+  const auto want = dir / ("serial_" + std::to_string(rank)) / "whole.vtu";
+  oracle.write_nodes(want, nullptr);
+  CHECK(written == dir / "dist" / "blocks_frame.vtu");
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (rank == 0) {
+    CHECK(bytes_of(written) == bytes_of(want));
+    const std::vector<char> p = bytes_of(dir / "dist" / "blocks.pvd");
+    CHECK(std::string(p.begin(), p.end()).find("blocks_frame.vtu") != std::string::npos);
+    std::size_t files = 0;  // rank 0's alone: the VTU, the PVD, the CSV
+    for (const auto& e : std::filesystem::directory_iterator(dir / "dist")) files += e.is_regular_file() ? 1 : 0;
+    CHECK(files == 3);
+  }
+
+  // Sections of the mid-plane layer, one value per node, by the owners.
+  const auto layer = pdem::io::mid_plane_nodes(s, 4 * h);
+  const pdem::io::Window win{-h, 10 * h, -h, 18 * h};
+  auto damage = [](const S& x) { return [&x](auto l) { return x.damage(l); }; };
+  auto sxz = [](const S& x) { return [&x](auto l) { return x.stress(l)[5]; }; };
+  auto soft = [](const S& x) { return [&x](auto l) { return pdem::observe::mean_bond_damage(x, l); }; };
+  const auto sig = ref.s.stress();
+  const pdem::io::Section want_sec[3] = {pdem::io::take_section(ref.s, layer, ref.s.damage(), win),
+                                         pdem::io::take_section(ref.s, layer, sig[5], win),
+                                         pdem::io::take_section(ref.s, layer, pdem::observe::mean_bond_damage(ref.s), win)};
+  const pdem::io::Section got[3] = {pdem::io::collect_section(s, layer, damage(s), win),
+                                    pdem::io::collect_section(s, layer, sxz(s), win),
+                                    pdem::io::collect_section(s, layer, soft(s), win)};
+  // Serially collect_section is take_section.
+  CHECK(pdem::io::collect_section(ref.s, layer, damage(ref.s), win).value == want_sec[0].value);
+  double softened = 0.0;
+  for (double d : want_sec[2].value) softened = std::max(softened, d);
+  CHECK(softened > 0.0);  // the layer has softened bonds: the sections hold more than zeros
+  for (int c = 0; c < 3; ++c) {
+    CAPTURE(c);
+    if (rank == 0) {
+      CHECK(got[c].x.size() == layer.size() - want_sec[c].outside);
+      CHECK(std::memcmp(got[c].x.data(), want_sec[c].x.data(), got[c].x.size() * sizeof(double)) == 0);
+      CHECK(std::memcmp(got[c].z.data(), want_sec[c].z.data(), got[c].z.size() * sizeof(double)) == 0);
+      CHECK(got[c].value.size() == want_sec[c].value.size());
+      CHECK(std::memcmp(got[c].value.data(), want_sec[c].value.data(), got[c].value.size() * sizeof(double)) == 0);
+      CHECK(got[c].y == want_sec[c].y);
+    } else {
+      CHECK(got[c].x.empty());
+    }
+  }
+
+  // A fill that writes the wrong number of values stops every rank alike.
+  const std::vector<pdem::index_t> all = {0, 1, pdem::index_t(s.num_nodes() - 1)};
+  CHECK_THROWS_AS(s.collect(all, 2, [](std::span<const pdem::index_t> mine, std::vector<double>& out) {
+    for (std::size_t k = 0; k < mine.size(); ++k) out.push_back(1.0);
+  }), pdem::InvalidArgument);
+  CHECK_THROWS_AS(s.collect(std::vector<pdem::index_t>{pdem::index_t(s.num_nodes())}, 1,
+                            [](std::span<const pdem::index_t>, std::vector<double>&) {}),
+                  pdem::InvalidArgument);
+  // The table is the list's order, duplicates included.
+  const std::vector<pdem::index_t> list = {pdem::index_t(s.num_nodes() - 1), 0, pdem::index_t(s.num_nodes() - 1)};
+  const auto t = s.collect(list, 1, [&](std::span<const pdem::index_t> mine, std::vector<double>& out) {
+    for (pdem::index_t i : mine) out.push_back(double(s.state().gid[std::size_t(i)]));
+  });
+  if (rank == 0) CHECK(t == std::vector<double>{double(s.num_nodes() - 1), 0.0, double(s.num_nodes() - 1)});
+  else CHECK(t.empty());
 }
 
 #include "mpi_doctest_main.hpp"

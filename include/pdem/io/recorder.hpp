@@ -41,7 +41,7 @@ namespace pdem::io {
 /// @endcode
 /// How a distributed run's snapshots are written (Recorder).
 enum class VtuLayout {
-  whole,   ///< one VTU of every node, on every rank (after Solver::gather_state)
+  whole,   ///< one VTU of every node, written by rank 0 from the owners' values (Solver::collect)
   pieces,  ///< one VTU piece per rank (its own nodes) and a .pvtu from rank 0
 };
 
@@ -49,11 +49,13 @@ template <class S>
 class Recorder {
 public:
   /// Opens (or with `append`, continues) the series in `dir`, creating it.
-  /// With `layout` VtuLayout::pieces, in a distributed run
-  /// (Solver::distribute), every rank's Recorder on the same `dir` writes
-  /// its own nodes as one piece of each snapshot and rank 0 alone the
-  /// `.pvtu`, the PVD and the CSV (snapshot()). Throws pdem::IoError
-  /// naming the directory when it cannot be created or written.
+  /// In a distributed run (Solver::distribute) every rank builds its
+  /// Recorder, on the same `dir` or not, and rank 0 alone writes the CSV,
+  /// the PVD and, with VtuLayout::whole, each snapshot's VTU; with
+  /// VtuLayout::pieces every rank writes its own nodes as one piece of
+  /// each snapshot and rank 0 the `.pvtu` (snapshot()). Throws
+  /// pdem::IoError naming the directory when it cannot be created or
+  /// written.
   Recorder(const S& solver, std::filesystem::path dir, std::string name = "pdem", bool append = false,
            VtuLayout layout = VtuLayout::whole)
       : m_solver(solver), m_dir(std::move(dir)), m_name(std::move(name)), m_append(append),
@@ -61,7 +63,7 @@ public:
     std::error_code ec;
     std::filesystem::create_directories(m_dir, ec);
     if (ec) throw IoError(m_dir, "pdem: cannot create output directory '" + m_dir.string() + "': " + ec.message());
-    const auto* comm = m_pieces ? solver.communicator() : nullptr;
+    const auto* comm = solver.communicator();
     const auto probe =
         m_dir / (".pdem_write_test_" + m_name + (comm ? "_" + std::to_string(comm->rank()) : std::string()));
     if (std::FILE* f = std::fopen(probe.string().c_str(), "w")) {
@@ -70,7 +72,7 @@ public:
     } else {
       throw IoError(m_dir, "pdem: output directory '" + m_dir.string() + "' is not writable");
     }
-    if (!writes_series()) return;  // another rank of a pieces run: its pieces alone
+    if (!writes_series()) return;  // another rank of a distributed run: rank 0 writes the series
     // On resume, rows and frames written after the checkpoint belong to a
     // future that is about to be recomputed: drop them.
     if (append && std::filesystem::exists(m_dir / (m_name + ".csv")))
@@ -96,7 +98,7 @@ public:
     std::vector<double> row = {double(d.step), d.time, d.kinetic, d.elastic, double(d.broken_bonds),
                                d.bonds > 0 ? double(d.broken_bonds) / double(d.bonds) : 0.0};
     for (auto& v : m_values) row.push_back(v());
-    if (!writes_series()) return;  // another rank of a pieces run: rank 0 writes the series
+    if (!writes_series()) return;  // another rank of a distributed run: rank 0 writes the series
     if (!m_csv) {
       std::vector<std::string> cols = {"step", "time", "kinetic", "elastic", "broken_bonds", "broken_fraction"};
       cols.insert(cols.end(), m_columns.begin(), m_columns.end());
@@ -107,22 +109,35 @@ public:
 
   /// Writes a VTU snapshot of the current state and adds it to the PVD
   /// series. `tag` replaces the step number in the file name when given.
-  /// With VtuLayout::pieces in a distributed run, each rank writes its
-  /// own nodes as `<stem>_<rank>.vtu` and rank 0 the `<stem>.pvtu` that
-  /// joins them (and the PVD entry): collective, and no gather. The
-  /// pieces' fields are current without one: the bond ghosts the stress
-  /// reads are refreshed by each step. (VtuLayout::whole writes this
-  /// rank's copy of every node: call Solver::gather_state first.)
-  /// @return the path written (the .pvtu on rank 0, the piece elsewhere)
+  /// In a distributed run it is collective, and needs no
+  /// Solver::gather_state: each node's fields are computed on its owner,
+  /// where they are current (the bond ghosts the stress reads are
+  /// refreshed by each step). With VtuLayout::whole they are brought to
+  /// rank 0 (Solver::collect: about 22 doubles a node), which writes the
+  /// VTU of every node, byte for byte the serial run's; with
+  /// VtuLayout::pieces each rank writes its own nodes as
+  /// `<stem>_<rank>.vtu` and rank 0 the `<stem>.pvtu` that joins them. Rank
+  /// 0 adds the PVD entry.
+  /// @return the path of the snapshot (the .vtu or .pvtu; with
+  /// VtuLayout::pieces a rank's own piece off rank 0), which with
+  /// VtuLayout::whole only rank 0 writes
   std::filesystem::path snapshot(const std::string& tag = {}) {
     char num[32];
     std::snprintf(num, sizeof num, "%09lld", (long long)m_solver.step_count());
     const std::string stem = m_name + "_" + (tag.empty() ? std::string(num) : tag);
-    parallel::Communicator* comm = m_pieces ? m_solver.communicator() : nullptr;
+    parallel::Communicator* comm = m_solver.communicator();
     if (!comm) {
       const auto file = m_dir / (stem + ".vtu");
       write_nodes(file, nullptr);
       m_pvd->add(m_solver.time(), file);
+      return file;
+    }
+    if (!m_pieces) {
+      const auto file = m_dir / (stem + ".vtu");
+      if (collect_frame()) {
+        write_frame(file);
+        m_pvd->add(m_solver.time(), file);
+      }
       return file;
     }
     const int me = comm->rank();
@@ -145,6 +160,15 @@ public:
   /// equals in the serial run (tests/mpi/distributed_contact_mpi_test.cpp).
   const PointData<typename S::scalar_type>& write_nodes(const std::filesystem::path& file,
                                                         const std::vector<index_t>* nodes) {
+    fill_frame(nodes);
+    return write_frame(file);
+  }
+
+  const std::filesystem::path& dir() const noexcept { return m_dir; }
+
+private:
+  // The fields of the nodes `nodes` (all when null), in their order, into m_frame.
+  void fill_frame(const std::vector<index_t>* nodes) {
     using T = typename S::scalar_type;
     const auto& st = m_solver.state();
     const std::size_t n = nodes ? nodes->size() : st.size();
@@ -175,7 +199,67 @@ public:
       f.body[k] = std::int32_t(st.body[at(k)]);
       f.gid[k] = std::int32_t(st.gid[at(k)]);
     }
-    PointData<T>& frame = f.data;
+    if constexpr (S::contact_type::enabled) {
+      f.fc = pick(m_solver.contact_force_magnitude());
+      const auto& w = m_solver.angular_velocity();
+      for (int c = 0; c < 3; ++c) f.w[std::size_t(c)] = pick(w[c]);
+    }
+    // Contact radius (h/2 on the lattice, a DEM sphere's own): ParaView's
+    // Glyph filter draws the spheres to size with "Scale Array" radius.
+    const auto& r = m_solver.radius();
+    f.radius.resize(n);
+    for (std::size_t k = 0; k < n; ++k) f.radius[k] = T(r[at(k)]);
+  }
+
+  // Visits m_frame's columns, one value a node each, in a fixed order.
+  template <class F>
+  void for_each_column(F&& g) {
+    Frame& f = m_frame;
+    g(f.px), g(f.py), g(f.pz), g(f.phi);
+    for (auto& c : f.u) g(c);
+    for (auto& c : f.v) g(c);
+    for (auto& c : f.sig) g(c);
+    g(f.body), g(f.gid);
+    if constexpr (S::contact_type::enabled) {
+      g(f.fc);
+      for (auto& c : f.w) g(c);
+    }
+    g(f.radius);
+  }
+
+  // A distributed run's whole frame: every rank fills the columns of its
+  // own nodes, rank 0 receives them (Solver::collect) and puts every
+  // node's in global order. True on rank 0, which then holds in m_frame
+  // the frame the serial run fills.
+  bool collect_frame() {
+    std::size_t width = 0;
+    for_each_column([&](auto&) { ++width; });
+    const std::size_t n = m_solver.num_nodes();
+    std::vector<index_t> every(n);
+    for (std::size_t i = 0; i < n; ++i) every[i] = index_t(i);
+    const std::vector<double> table =
+        m_solver.collect(every, width, [&](std::span<const index_t> mine, std::vector<double>& out) {
+          const std::vector<index_t> list(mine.begin(), mine.end());
+          fill_frame(&list);
+          for (std::size_t k = 0; k < list.size(); ++k)
+            for_each_column([&](auto& c) { out.push_back(double(c[k])); });
+        });
+    if (m_solver.communicator()->rank() != 0) return false;
+    std::size_t col = 0;
+    for_each_column([&](auto& c) {
+      using V = typename std::remove_cvref_t<decltype(c)>::value_type;
+      c.resize(n);
+      for (std::size_t i = 0; i < n; ++i) c[i] = V(table[i * width + col]);
+      ++col;
+    });
+    return true;
+  }
+
+  // Writes m_frame (what fill_frame or collect_frame put there) as a VTU.
+  const PointData<typename S::scalar_type>& write_frame(const std::filesystem::path& file) {
+    Frame& f = m_frame;
+    PointData<typename S::scalar_type>& frame = f.data;
+    frame = PointData<typename S::scalar_type>{};
     frame.set_points(f.px, f.py, f.pz)
         .add_scalar("damage", f.phi)
         .add_vector("displacement", f.u[0], f.u[1], f.u[2])
@@ -183,25 +267,12 @@ public:
         .add_tensor("stress", f.sig[0], f.sig[1], f.sig[2], f.sig[3], f.sig[4], f.sig[5])
         .add_int("body", f.body)
         .add_int("gid", f.gid);
-    if constexpr (S::contact_type::enabled) {
-      f.fc = pick(m_solver.contact_force_magnitude());
-      const auto& w = m_solver.angular_velocity();
-      for (int c = 0; c < 3; ++c) f.w[std::size_t(c)] = pick(w[c]);
+    if constexpr (S::contact_type::enabled)
       frame.add_scalar("contact_force", f.fc).add_vector("angular_velocity", f.w[0], f.w[1], f.w[2]);
-    }
-    // Contact radius (h/2 on the lattice, a DEM sphere's own): ParaView's
-    // Glyph filter draws the spheres to size with "Scale Array" radius.
-    const auto& r = m_solver.radius();
-    f.radius.resize(n);
-    for (std::size_t k = 0; k < n; ++k) f.radius[k] = T(r[at(k)]);
     frame.add_scalar("radius", f.radius);
     write_vtu(file, frame);
     return frame;
   }
-
-  const std::filesystem::path& dir() const noexcept { return m_dir; }
-
-private:
   const S& m_solver;
   std::filesystem::path m_dir;
   std::string m_name;
@@ -211,7 +282,7 @@ private:
   std::optional<CsvSeries> m_csv;
   std::optional<PvdSeries> m_pvd;
   bool m_pieces = false;
-  bool writes_series() const { return !m_pieces || !m_solver.communicator() || m_solver.communicator()->rank() == 0; }
+  bool writes_series() const { return !m_solver.communicator() || m_solver.communicator()->rank() == 0; }
   // The arrays of the last frame (PointData refers to them).
   struct Frame {
     std::vector<typename S::scalar_type> px, py, pz, phi, fc, radius;

@@ -14,12 +14,14 @@
 /// @endcode
 
 #include <pdem/io/plot.hpp>
+#include <pdem/types.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -77,6 +79,44 @@ Section take_section(const S& s, const std::vector<std::size_t>& nodes, const V&
   }
   if (!nodes.empty()) sec.y = double(st.X.y[nodes.front()]);
   sec.x0 = window.x0, sec.x1 = window.x1, sec.z0 = window.z0, sec.z1 = window.z1;
+  return sec;
+}
+
+/// take_section() in a distributed run too, without Solver::gather_state:
+/// each node's deformed position and value are computed on its owner and
+/// the section is assembled on rank 0 (Solver::collect); the other ranks
+/// get an empty section. `values(list)` returns the values of the nodes of
+/// `list` (a std::span<const index_t>) in its order, e.g.
+/// `[&](auto l) { return s.damage(l); }`; it then reads no more than the
+/// listed nodes need. Collective in a distributed run; serially (and on
+/// rank 0) the section take_section() gives, bit for bit.
+template <class S, class Values>
+Section collect_section(const S& s, const std::vector<std::size_t>& nodes, Values&& values, const Window& window) {
+  const std::vector<index_t> list(nodes.begin(), nodes.end());
+  const std::vector<double> t = s.collect(list, 3, [&](std::span<const index_t> mine, std::vector<double>& out) {
+    const auto v = values(mine);
+    const auto& st = s.state();
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+      const std::size_t i = std::size_t(mine[k]);
+      out.push_back(double(st.X.x[i]) + double(st.u.x[i]));
+      out.push_back(double(st.X.z[i]) + double(st.u.z[i]));
+      out.push_back(double(v[k]));
+    }
+  });
+  Section sec;
+  sec.x0 = window.x0, sec.x1 = window.x1, sec.z0 = window.z0, sec.z1 = window.z1;
+  if (t.size() != 3 * nodes.size()) return sec;  // not rank 0
+  for (std::size_t q = 0; q < nodes.size(); ++q) {
+    const double x = t[3 * q], z = t[3 * q + 1];
+    if (!window.contains(x, z)) {
+      ++sec.outside;
+      continue;
+    }
+    sec.x.push_back(x);
+    sec.z.push_back(z);
+    sec.value.push_back(t[3 * q + 2]);
+  }
+  if (!nodes.empty()) sec.y = double(s.state().X.y[nodes.front()]);
   return sec;
 }
 

@@ -62,6 +62,23 @@ public:
           "MPI_Allgatherv");
   }
 
+  void gather(std::span<const double> mine, std::vector<double>& all, std::vector<int>& counts, int root) override {
+    const Timer t(m_seconds);
+    const int n = int(mine.size());
+    const bool is_root = m_rank == root;
+    counts.assign(is_root ? std::size_t(m_size) : 0, 0);
+    check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, m_comm), "MPI_Gather");
+    std::size_t total = 0;
+    m_displ.assign(is_root ? std::size_t(m_size) : 0, 0);
+    for (std::size_t q = 0; q < counts.size(); ++q) {
+      m_displ[q] = int(total);
+      total += std::size_t(counts[q]);
+    }
+    all.resize(total);
+    check(MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), m_displ.data(), MPI_DOUBLE, root, m_comm),
+          "MPI_Gatherv");
+  }
+
   void allreduce_sum(std::span<std::int64_t> v) override {
     const Timer t(m_seconds);
     check(MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_INT64_T, MPI_SUM, m_comm), "MPI_Allreduce");

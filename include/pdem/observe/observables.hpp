@@ -22,6 +22,7 @@
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace pdem::observe {
@@ -132,6 +133,18 @@ long long bond_count_of(const S& s, const std::vector<index_t>& nodes) {
   return n;
 }
 
+namespace detail {
+template <class S>
+double mean_bond_damage_of(const S& s, std::size_t i) {
+  const auto& off = s.families().offsets;
+  const auto& hist = s.bond_history();
+  double a = 0.0;
+  for (auto k = off[i]; k < off[i + 1]; ++k) a += double(hist[std::size_t(k)]);
+  const auto n = off[i + 1] - off[i];
+  return n > 0 ? a / double(n) : 0.0;
+}
+}  // namespace detail
+
 /// Mean bond damage of each node's family, sum_j d_ij / n_i [-], for a
 /// bond law whose history is the bond damage d (BilinearSoftening,
 /// docs/model.md): it shows the softening process zone before any bond
@@ -140,15 +153,17 @@ long long bond_count_of(const S& s, const std::vector<index_t>& nodes) {
 template <class S>
   requires std::floating_point<typename S::history_type>
 std::vector<double> mean_bond_damage(const S& s) {
-  const auto& off = s.families().offsets;
-  const auto& hist = s.bond_history();
   std::vector<double> d(s.num_nodes(), 0.0);
-  for (std::size_t i = 0; i < d.size(); ++i) {
-    double a = 0.0;
-    for (auto k = off[i]; k < off[i + 1]; ++k) a += double(hist[std::size_t(k)]);
-    const auto n = off[i + 1] - off[i];
-    d[i] = n > 0 ? a / double(n) : 0.0;
-  }
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = detail::mean_bond_damage_of(s, i);
+  return d;
+}
+/// The same of the listed nodes, in their order (e.g. a rank's own nodes:
+/// io::collect_section).
+template <class S, class I>
+  requires std::floating_point<typename S::history_type> && std::integral<I>
+std::vector<double> mean_bond_damage(const S& s, std::span<const I> nodes) {
+  std::vector<double> d(nodes.size(), 0.0);
+  for (std::size_t q = 0; q < nodes.size(); ++q) d[q] = detail::mean_bond_damage_of(s, std::size_t(nodes[q]));
   return d;
 }
 

@@ -32,6 +32,18 @@ public:
   /// Every rank's `mine`, concatenated in rank order, into `all` on every
   /// rank; `counts[q]` is rank q's length. Collective.
   virtual void allgather(std::span<const double> mine, std::vector<double>& all, std::vector<int>& counts) = 0;
+  /// Every rank's `mine`, concatenated in rank order, into `all` on rank
+  /// `root` alone, with `counts[q]` rank q's length; elsewhere both are
+  /// left empty. Collective: the outputs that one rank writes
+  /// (Solver::collect). The default gathers to every rank and drops the
+  /// result off the root.
+  virtual void gather(std::span<const double> mine, std::vector<double>& all, std::vector<int>& counts, int root) {
+    allgather(mine, all, counts);
+    if (rank() != root) {
+      all.clear();
+      counts.clear();
+    }
+  }
   /// The element-wise sum over the ranks of `v`, in place, on every rank
   /// (integers: exact, in any order). Collective.
   virtual void allreduce_sum(std::span<std::int64_t> v) = 0;
