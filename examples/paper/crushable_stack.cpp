@@ -151,7 +151,6 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   ck.track_file(out / "wall_force.csv");
   if (ck.resuming()) ck.resume(s);
   ranks().distribute(s);     // under mpirun (support/ranks.hpp); after a resume
-  ranks().observe(s, true);  // the outputs below read every node
 
   io::Recorder<S> rec(s, out, "stack", ck.resuming());
   rec.add_column("wall_displacement_m", displacement);

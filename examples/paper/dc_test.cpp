@@ -153,7 +153,6 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   ck.track_file(out / "stress_strain.csv");
   if (ck.resuming()) ck.resume(s);
   ranks().distribute(s);  // under mpirun (support/ranks.hpp); after a resume
-  ranks().observe(s, true);  // the outputs below read every node
 
   io::Recorder<S> rec(s, out, "dc", ck.resuming());
   rec.add_column("axial_strain", strain);

@@ -17,7 +17,6 @@
 ///   pdem::examples::Ranks::init(argc, argv);   // first: MPI_Init under mpirun
 ///   ...
 ///   ranks().distribute(solver);               // after the walls are added
-///   ranks().observe(solver);                  // before reading the state (collective)
 /// }
 /// @endcode
 
@@ -139,14 +138,6 @@ public:
   }
   /// Cuts balance() made in this process.
   long long rebalance_cuts() const noexcept { return m_cuts; }
-
-  /// Before the driver reads the state: every rank gets the whole state
-  /// (`histories`: the bond and contact histories too, for VTU stress and
-  /// bond-damage sections). Collective; a no-op on one rank.
-  template <class S>
-  void observe(S& s, bool histories = false) {
-    if (distributed()) s.gather_state(histories);
-  }
 
   /// A failure on one rank: stop them all (the others would wait forever).
   [[noreturn]] void abort(int code) {

@@ -294,9 +294,12 @@ public:
     static_assert(std::is_arithmetic_v<history_type> && sizeof(history_type) <= 4,
                   "pdem::Solver::gather_state: the bond history must be a number that a double holds exactly");
     const std::size_t n = m_state.size();
-    std::vector<double>& mine = m_dist.mine;
-    std::vector<double>& all = m_dist.all;
-    std::vector<int>& counts = m_dist.counts;
+    // Fresh buffers, released at the end: a whole state (about 10 + bonds
+    // per node doubles) kept between gathers would add half the solver's
+    // memory to every rank, and gathers are rare (checkpoints, new cuts;
+    // the outputs read Solver::collect).
+    std::vector<double> mine, all;
+    std::vector<int> counts;
     const int me = m_dist.comm->rank();
     std::size_t size = 0;
     for (std::size_t i = 0; i < n; ++i)
@@ -1737,8 +1740,6 @@ private:
     std::vector<int> owner;  // per node
     std::vector<std::vector<index_t>> send, recv;
     std::vector<std::vector<double>> sbuf, rbuf;
-    std::vector<double> mine, all;  // gather_state's buffers, kept: a driver gathers again and again
-    std::vector<int> counts;
   };
   DistBonds m_dist;
   // Lattice stencil (build_stencil): the offset id of each bond (m_sid) and
