@@ -173,6 +173,16 @@ if(TARGET pdem_mpi)
         ENVIRONMENT "${pdem_mpi_env}")
     endforeach()
   endforeach()
+  # Hybrid: the contact test on 2 ranks of 2 OpenMP threads each (waiting
+  # threads sleep: 4 threads share CI's 2 cores).
+  if(NOT PDEM_SANITIZE)
+    add_test(NAME mpi_distributed_contact_mpi_test:np2x2
+      COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+              $<TARGET_FILE:mpi_distributed_contact_mpi_test> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(mpi_distributed_contact_mpi_test:np2x2 PROPERTIES
+      LABELS mpi TIMEOUT 300
+      ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endif()
   # The paper drivers under mpiexec write the serial run's files
   # (mpi/drivers_vs_serial.sh): the serial references once (a fixture),
   # then 1-4 ranks; on 3, a checkpoint resumed on 2 ranks.
@@ -191,5 +201,14 @@ if(TARGET pdem_mpi)
         LABELS mpi FIXTURES_REQUIRED pdem_drivers_serial TIMEOUT 300
         ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
     endforeach()
+    # Hybrid: 2 ranks of 2 OpenMP threads each (how a cluster runs one rank
+    # per socket), against the same 1-thread serial run. Threads that wait
+    # sleep: 4 threads share the 2 cores of CI.
+    add_test(NAME mpi_drivers:np2x2
+      COMMAND bash ${pdem_drivers_sh} 2 ${pdem_drivers_work} $<TARGET_FILE:dc_test>
+              $<TARGET_FILE:crushable_stack> ${MPIEXEC_EXECUTABLE} ${MPIEXEC_PREFLAGS})
+    set_tests_properties(mpi_drivers:np2x2 PROPERTIES
+      LABELS mpi FIXTURES_REQUIRED pdem_drivers_serial TIMEOUT 300
+      ENVIRONMENT "PDEM_DRIVERS_THREADS=2;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   endif()
 endif()

@@ -9,7 +9,9 @@
 #       must be byte for byte the serial one, summary.json but for its
 #       timings, command line and rank count. On 3 ranks the DC run also
 #       stops at step 1000 (a checkpoint) and resumes on 2 ranks, into the
-#       same files.
+#       same files. PDEM_DRIVERS_THREADS=T (default 1) runs each rank on T
+#       OpenMP threads (--threads T), into WORK/np<NP>x<T>_{dc,stack}: the
+#       hybrid runs a cluster uses, against the same 1-thread serial run.
 #
 # DC at resolution 12 runs through its peak and the crack's drop (3 %
 # strain), the stack to 6 mm, past the first two discs' cracks.
@@ -18,8 +20,10 @@ what=$1 work=$2 dc=$3 stack=$4
 shift 4
 # --rebalance-every 100: the ranks check their balance often (serially a
 # no-op), so that the stack's fragments move the cut; the files stay the same.
-dc_args=(--resolution 12 --strain-max 0.03 --threads 1 --rebalance-every 100)
-stack_args=(--resolution 12 --travel 0.006 --threads 1 --rebalance-every 100)
+threads=${PDEM_DRIVERS_THREADS:-1}
+[[ $what == serial ]] && threads=1
+dc_args=(--resolution 12 --strain-max 0.03 --threads "$threads" --rebalance-every 100)
+stack_args=(--resolution 12 --travel 0.006 --threads "$threads" --rebalance-every 100)
 
 if [[ $what == serial ]]; then
   rm -rf "$work"
@@ -32,24 +36,26 @@ fi
 
 np=$what
 run=("$@" -n "$np")
-same() {  # same NAME SERIAL_DIR DIST_DIR RANKS
-  local name=$1 a=$2 b=$3 ranks=$4 n=0
+tag=np$np
+[[ $threads != 1 ]] && tag=np${np}x$threads
+same() {  # same NAME SERIAL_DIR DIST_DIR RANKS [THREADS]
+  local name=$1 a=$2 b=$3 ranks=$4 nt=${5:-1} n=0
   for f in "$a"/*; do
     local base
     base=$(basename "$f")
     [[ -f $f ]] || continue
     [[ $base == summary.json || $base == checkpoint.pdem* ]] && continue
     if ! cmp -s "$f" "$b/$base"; then
-      echo "drivers_vs_serial: FAIL: $name on $ranks ranks: $base differs from the serial run's" >&2
+      echo "drivers_vs_serial: FAIL: $name on $ranks ranks x $nt threads: $base differs from the serial run's" >&2
       exit 1
     fi
     n=$((n + 1))
   done
-  python3 - "$a/summary.json" "$b/summary.json" "$name" "$ranks" <<'PY'
+  python3 - "$a/summary.json" "$b/summary.json" "$name" "$ranks" "$nt" <<'PY'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
-skip = {"wall_time_s", "setup_time_s", "cpu_time_s", "command", "ranks", "phase_costs", "contact_rebuilds",
-        "contact_rebuild_causes", "rebalance_cuts"}
+skip = {"wall_time_s", "setup_time_s", "cpu_time_s", "command", "ranks", "threads", "phase_costs",
+        "contact_rebuilds", "contact_rebuild_causes", "rebalance_cuts"}
 bad = []
 def walk(x, y, path):
     if isinstance(x, dict) and isinstance(y, dict):
@@ -67,21 +73,24 @@ def walk(x, y, path):
         bad.append("%s: %r != %r" % (path, x, y))
 if b["parameters"]["ranks"] != int(sys.argv[4]):
     bad.append("parameters/ranks = %r, not %s" % (b["parameters"]["ranks"], sys.argv[4]))
+if b["parameters"]["threads"] != int(sys.argv[5]):
+    bad.append("parameters/threads = %r, not %s" % (b["parameters"]["threads"], sys.argv[5]))
 if bad:
-    print("drivers_vs_serial: FAIL: %s on %s ranks: summary.json differs: %s" % (sys.argv[3], sys.argv[4], "; ".join(bad[:5])),
+    print("drivers_vs_serial: FAIL: %s on %s ranks x %s threads: summary.json differs: %s"
+          % (sys.argv[3], sys.argv[4], sys.argv[5], "; ".join(bad[:5])),
           file=sys.stderr)
     sys.exit(1)
 PY
-  echo "drivers_vs_serial: ok: $name on $ranks ranks: $n files and summary.json as the serial run's" \
+  echo "drivers_vs_serial: ok: $name on $ranks ranks x $nt threads: $n files and summary.json as the serial run's" \
     "($(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["rebalance_cuts"])' "$b/summary.json") cuts)"
 }
 
-rm -rf "$work/np${np}_dc" "$work/np${np}_stack"
-"${run[@]}" "$dc" "${dc_args[@]}" --out "$work/np${np}_dc" >"$work/np${np}_dc.log"
-same dc_test "$work/serial_dc" "$work/np${np}_dc" "$np"
-"${run[@]}" "$stack" "${stack_args[@]}" --out "$work/np${np}_stack" >"$work/np${np}_stack.log"
-same crushable_stack "$work/serial_stack" "$work/np${np}_stack" "$np"
-if [[ $np == 3 ]]; then
+rm -rf "$work/${tag}_dc" "$work/${tag}_stack"
+"${run[@]}" "$dc" "${dc_args[@]}" --out "$work/${tag}_dc" >"$work/${tag}_dc.log"
+same dc_test "$work/serial_dc" "$work/${tag}_dc" "$np" "$threads"
+"${run[@]}" "$stack" "${stack_args[@]}" --out "$work/${tag}_stack" >"$work/${tag}_stack.log"
+same crushable_stack "$work/serial_stack" "$work/${tag}_stack" "$np" "$threads"
+if [[ $np == 3 && $threads == 1 ]]; then
   rm -rf "$work/np3to2_dc"
   "${run[@]}" "$dc" "${dc_args[@]}" --out "$work/np3to2_dc" --stop-after-steps 1000 >"$work/np3to2_dc.log"
   grep -q "stopped by --stop-after-steps at step 1000" "$work/np3to2_dc.log" ||
