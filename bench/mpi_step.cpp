@@ -10,10 +10,13 @@
 // the disc with its 45-degree pre-crack between two platens
 // (Hertz-Mindlin, the lower platen moving up at 0.05 m/s), distributed with
 // Solver::distribute over mpi::Communicator, which also exchanges the
-// contact pairs' nodes and sums the platen reactions exactly. Prints one
+// contact pairs' nodes and sums the platen reactions exactly; --energy
+// adds the energy account (SolverConfig::energy_account, as the paper
+// drivers run: its bond ghosts carry v too, and the contact ghosts'
+// forces follow each evaluation). Prints one
 // line (rank 0):
 //
-//   pdem_mpi_step: ranks=R threads=T contact=0|1 nodes=N bonds=B steps=S s_per_step=...
+//   pdem_mpi_step: ranks=R threads=T contact=0|1 energy=0|1 nodes=N bonds=B steps=S s_per_step=...
 //     comm_s_per_step=... p2p_s_per_step=... bytes_per_step_per_rank=... rows_evaluated=... imbalance=...
 //     rebalance_s=... rebalance_moved=...
 //
@@ -50,7 +53,7 @@ namespace {
 constexpr double kD = 0.05, kT = 0.025;
 
 [[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr, "pdem_mpi_step: %s\nusage: pdem_mpi_step [--per-D N] [--steps S] [--contact]\n", why.c_str());
+  std::fprintf(stderr, "pdem_mpi_step: %s\nusage: pdem_mpi_step [--per-D N] [--steps S] [--contact [--energy]]\n", why.c_str());
   MPI_Abort(MPI_COMM_WORLD, 2);
   std::exit(2);
 }
@@ -136,10 +139,10 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
   MPI_Reduce(&rows_mine, &rows_sum, 1, MPI_LONG, MPI_SUM, 0, MPI_COMM_WORLD);
   if (rank == 0)
     std::printf(
-        "pdem_mpi_step: ranks=%d threads=%d contact=%d nodes=%zu bonds=%zu steps=%d s_per_step=%.6f "
+        "pdem_mpi_step: ranks=%d threads=%d contact=%d energy=%d nodes=%zu bonds=%zu steps=%d s_per_step=%.6f "
         "comm_s_per_step=%.6f p2p_s_per_step=%.6f bytes_per_step_per_rank=%.0f rows_evaluated=%.4f "
         "imbalance=%.4f rebalance_s=%.4f rebalance_moved=%lld\n",
-        size, threads, contact ? 1 : 0, n, s.num_bonds(), steps, sec_max / steps, comm_max / steps, p2p_max / steps,
+        size, threads, contact ? 1 : 0, s.config().energy_account ? 1 : 0, n, s.num_bonds(), steps, sec_max / steps, comm_max / steps, p2p_max / steps,
         bytes_sum / steps / size, double(rows_sum) / double(rows), part.imbalance(), rebalance_max, moved);
 }
 
@@ -148,11 +151,11 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int per_d = 64, steps = 40;
-  bool contact = false;
+  bool contact = false, energy = false;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
-    if (k == "--contact") {
-      contact = true;
+    if (k == "--contact" || k == "--energy") {
+      (k == "--contact" ? contact : energy) = true;
       continue;
     }
     if (a + 1 >= argc) usage("missing value after " + k);
@@ -171,7 +174,8 @@ int main(int argc, char** argv) {
   pdem::SolverConfig cfg;
   cfg.quiet = true;
   cfg.dt = 1e-6;
-  cfg.energy_account = false;
+  cfg.energy_account = energy;
+  if (energy && !contact) usage("--energy needs --contact (the energy account runs under Solver::distribute)");
   const Law law = Law::from_material(4.5e6, 12.0, hz);
   if (!contact) {
     pdem::Solver<Law> s(scene, law, cfg);
