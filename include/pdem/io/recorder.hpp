@@ -113,7 +113,7 @@ public:
   /// Solver::gather_state: each node's fields are computed on its owner,
   /// where they are current (the bond ghosts the stress reads are
   /// refreshed by each step). With VtuLayout::whole they are brought to
-  /// rank 0 (Solver::collect: about 22 doubles a node), which writes the
+  /// rank 0 (Solver::collect: 24 doubles a node with contact), which writes the
   /// VTU of every node, byte for byte the serial run's; with
   /// VtuLayout::pieces each rank writes its own nodes as
   /// `<stem>_<rank>.vtu` and rank 0 the `<stem>.pvtu` that joins them. Rank
