@@ -288,9 +288,16 @@ public:
   /// alone (u, v, f, intact counts, angular velocities, contact forces and
   /// torques: 19 doubles a node), enough for observers that read no bond
   /// history (energies, damage from the intact counts, displacements); the
-  /// other ranks' bond and pair histories here stay stale.
-  void gather_state(bool histories = true) {
+  /// other ranks' bond and pair histories here stay stale. `root` >= 0
+  /// brings the state to that rank alone (a checkpoint that one rank
+  /// writes: io::RunCheckpoint): the others only send theirs, and their
+  /// copies of other ranks' nodes stay as stale as a distributed run
+  /// keeps them, so a rank needs no room for the whole state twice over.
+  void gather_state(bool histories = true, int root = -1) {
     if (!m_dist.comm) return;
+    if (root >= m_dist.comm->size())
+      throw InvalidArgument("Solver::gather_state root", std::to_string(root),
+                            "must be a rank in [0, " + std::to_string(m_dist.comm->size()) + ") or -1 (every rank)");
     static_assert(std::is_arithmetic_v<history_type> && sizeof(history_type) <= 4,
                   "pdem::Solver::gather_state: the bond history must be a number that a double holds exactly");
     const std::size_t n = m_state.size();
@@ -318,7 +325,15 @@ public:
       if (histories)
         for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) mine.push_back(double(m_hist[std::size_t(k)]));
     }
-    m_dist.comm->allgather(mine, all, counts);
+    if (root < 0) {
+      m_dist.comm->allgather(mine, all, counts);
+    } else {
+      m_dist.comm->gather(mine, all, counts, root);
+      if (me != root) {
+        if constexpr (Contact::enabled) m_contact.gather_state(histories, root);
+        return;
+      }
+    }
     std::vector<std::size_t> at(counts.size(), 0);
     for (std::size_t q = 1; q < counts.size(); ++q) at[q] = at[q - 1] + std::size_t(counts[q - 1]);
     for (std::size_t i = 0; i < n; ++i) {
@@ -332,7 +347,7 @@ public:
       if (histories)
         for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) m_hist[std::size_t(k)] = history_type(all[c++]);
     }
-    if constexpr (Contact::enabled) m_contact.gather_state(histories);
+    if constexpr (Contact::enabled) m_contact.gather_state(histories, root);
     if (!histories) return;
     m_slots_stale = true;  // the lattice loop's copy of the histories
     std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));

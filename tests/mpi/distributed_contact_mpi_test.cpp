@@ -318,6 +318,18 @@ TEST_CASE("distributed checkpoints: io::RunCheckpoint writes rank 0's file alone
   back.resume(r);
   CHECK(r.step_count() == 200);
   CHECK(mismatches(r, serial, std::vector<int>(r.num_nodes(), 0), 0) == 0);
+  // Every rank's run went on bitwise after the checkpoints' gathers to
+  // rank 0: its own nodes at step 250 are the serial run's.
+  serial.run(50);
+  const std::vector<int> owner(s.node_owner().begin(), s.node_owner().end());
+  CHECK(mismatches(s, serial, owner, rank) == 0);
+  // A gather to rank 0 (the checkpoints'): rank 0 then holds the serial
+  // run's whole state; the other ranks only send, their copies unchanged.
+  const std::vector<double> before(s.state().v.x.begin(), s.state().v.x.end());
+  s.gather_state(true, 0);
+  if (rank == 0) CHECK(mismatches(s, serial, owner, -1) == 0);
+  else CHECK(std::memcmp(before.data(), s.state().v.x.data(), before.size() * sizeof(double)) == 0);
+  CHECK_THROWS_AS(s.gather_state(true, size), pdem::InvalidArgument);
 
   // Rank 0 cannot write (its directory is missing): every rank throws.
   const auto bad = rank == 0 ? dir / "missing" / "ck.pdem" : dir / ("ck_bad_" + std::to_string(rank) + ".pdem");

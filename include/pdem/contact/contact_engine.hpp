@@ -273,8 +273,8 @@ public:
   /// angular velocity, contact force and torque from its owner, every
   /// pair's tangential history and touch flag from its first node's owner,
   /// every wall entry's history from its node's owner (`histories`
-  /// false: the node fields alone).
-  void gather_state(bool histories) {
+  /// false: the node fields alone); to rank `root` alone when >= 0.
+  void gather_state(bool histories, int root = -1) {
     Dist& d = m_dist;
     const int me = d.comm->rank();
     const std::size_t n = d.owner.size();
@@ -301,7 +301,12 @@ public:
         for (std::size_t a = 0; a < w.nodes.size(); ++a)
           if (d.owner[std::size_t(w.nodes[a])] == me) put(w.ft, a);
     }
-    d.comm->allgather(mine, d.all, d.counts);
+    if (root < 0) {
+      d.comm->allgather(mine, d.all, d.counts);
+    } else {
+      d.comm->gather(mine, d.all, d.counts, root);
+      if (me != root) return;
+    }
     std::vector<std::size_t> at(d.counts.size(), 0);
     for (std::size_t q = 1; q < d.counts.size(); ++q) at[q] = at[q - 1] + std::size_t(d.counts[q - 1]);
     auto get = [&](Field3<T>& f, std::size_t k, std::size_t& c) {

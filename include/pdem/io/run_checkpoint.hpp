@@ -342,9 +342,10 @@ public:
   /// then writes what it writes at the end and returns exit_status().
   /// In a distributed run (Solver::distribute) the ranks decide together
   /// (one integer reduction a step: a signal or a timer on any rank is
-  /// every rank's), the state is gathered (Solver::gather_state), and rank
-  /// 0 alone writes its file: the serial run's checkpoint, which resumes on
-  /// any number of ranks. When rank 0 cannot write it, every rank throws
+  /// every rank's), the state is gathered to rank 0 (Solver::gather_state
+  /// with root 0: the other ranks only send), and rank 0 alone writes its
+  /// file: the serial run's checkpoint, which resumes on any number of
+  /// ranks. When rank 0 cannot write it, every rank throws
   /// (pdem::IoError naming the file), none waits.
   template <class S>
   bool before_step(S& s) {
@@ -366,9 +367,9 @@ public:
       }
     }
     if (why == CheckpointReason::none) return false;
-    if constexpr (requires { s.gather_state(); }) {
+    if constexpr (requires { s.gather_state(true, 0); }) {
       if (auto* comm = s.communicator()) {
-        s.gather_state();
+        s.gather_state(true, 0);
         save_on_rank0(s, *comm);
         if (why == CheckpointReason::signal) m_stop_signal = sig;
         return CheckpointSchedule::stops(why);
