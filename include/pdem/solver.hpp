@@ -325,30 +325,27 @@ public:
       if (histories)
         for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) mine.push_back(double(m_hist[std::size_t(k)]));
     }
-    if (root < 0) {
-      m_dist.comm->allgather(mine, all, counts);
-    } else {
-      m_dist.comm->gather(mine, all, counts, root);
-      if (me != root) {
-        if constexpr (Contact::enabled) m_contact.gather_state(histories, root);
-        return;
+    // The ranks that receive the state: every one, or `root` alone.
+    const bool receives = root < 0 || me == root;
+    if (root < 0) m_dist.comm->allgather(mine, all, counts);
+    else m_dist.comm->gather(mine, all, counts, root);
+    if (receives) {
+      std::vector<std::size_t> at(counts.size(), 0);
+      for (std::size_t q = 1; q < counts.size(); ++q) at[q] = at[q - 1] + std::size_t(counts[q - 1]);
+      for (std::size_t i = 0; i < n; ++i) {
+        std::size_t& c = at[std::size_t(m_dist.owner[i])];
+        for (auto* f : {&m_state.u, &m_state.v, &m_state.f}) {
+          f->x[i] = T(all[c++]);
+          f->y[i] = T(all[c++]);
+          f->z[i] = T(all[c++]);
+        }
+        m_intact[i] = index_t(all[c++]);
+        if (histories)
+          for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) m_hist[std::size_t(k)] = history_type(all[c++]);
       }
-    }
-    std::vector<std::size_t> at(counts.size(), 0);
-    for (std::size_t q = 1; q < counts.size(); ++q) at[q] = at[q - 1] + std::size_t(counts[q - 1]);
-    for (std::size_t i = 0; i < n; ++i) {
-      std::size_t& c = at[std::size_t(m_dist.owner[i])];
-      for (auto* f : {&m_state.u, &m_state.v, &m_state.f}) {
-        f->x[i] = T(all[c++]);
-        f->y[i] = T(all[c++]);
-        f->z[i] = T(all[c++]);
-      }
-      m_intact[i] = index_t(all[c++]);
-      if (histories)
-        for (offset_t k = m_fam.offsets[i]; k < m_fam.offsets[i + 1]; ++k) m_hist[std::size_t(k)] = history_type(all[c++]);
     }
     if constexpr (Contact::enabled) m_contact.gather_state(histories, root);
-    if (!histories) return;
+    if (!histories || !receives) return;
     m_slots_stale = true;  // the lattice loop's copy of the histories
     std::fill(m_dead_row.begin(), m_dead_row.end(), std::uint8_t(0));
     m_energy.gathered(*this);
@@ -414,7 +411,9 @@ public:
     std::vector<int> counts;
     comm.gather(buf, all, counts, root);
     if (me != root) return out;
-    check_collected(all.size(), nodes.size(), width + 1);
+    if (all.size() != nodes.size() * (width + 1))  // each listed node has one owner (distribute checks the owners)
+      throw InvalidArgument("Solver::collect rows", std::to_string(all.size() / (width + 1)),
+                            "must be one a listed node, " + std::to_string(nodes.size()) + " (the owners are inconsistent)");
     out.assign(nodes.size() * width, 0.0);
     for (std::size_t c = 0; c < all.size(); c += width + 1) {
       const std::size_t q = std::size_t(all[c]);

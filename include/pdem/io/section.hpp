@@ -61,24 +61,35 @@ struct Window {
   bool contains(double x, double z) const { return x >= x0 && x <= x1 && z >= z0 && z <= z1; }
 };
 
+namespace detail {
+// A section in `window`, no point yet.
+inline Section empty_section(const Window& window) {
+  Section sec;
+  sec.x0 = window.x0, sec.x1 = window.x1, sec.z0 = window.z0, sec.z1 = window.z1;
+  return sec;
+}
+// Adds the node at deformed (x, z) with `value`, or counts it outside the window.
+inline void add_point(Section& sec, const Window& window, double x, double z, double value) {
+  if (!window.contains(x, z)) {
+    ++sec.outside;
+    return;
+  }
+  sec.x.push_back(x);
+  sec.z.push_back(z);
+  sec.value.push_back(value);
+}
+}  // namespace detail
+
 /// Extracts `value` (one per node) on `nodes`, at the deformed positions
 /// inside `window`.
 template <class S, class V>
 Section take_section(const S& s, const std::vector<std::size_t>& nodes, const V& value, const Window& window) {
-  Section sec;
+  Section sec = detail::empty_section(window);
   const auto& st = s.state();
-  for (std::size_t i : nodes) {
-    const double x = double(st.X.x[i]) + double(st.u.x[i]), z = double(st.X.z[i]) + double(st.u.z[i]);
-    if (!window.contains(x, z)) {
-      ++sec.outside;
-      continue;
-    }
-    sec.x.push_back(x);
-    sec.z.push_back(z);
-    sec.value.push_back(double(value[i]));
-  }
+  for (std::size_t i : nodes)
+    detail::add_point(sec, window, double(st.X.x[i]) + double(st.u.x[i]), double(st.X.z[i]) + double(st.u.z[i]),
+                      double(value[i]));
   if (!nodes.empty()) sec.y = double(st.X.y[nodes.front()]);
-  sec.x0 = window.x0, sec.x1 = window.x1, sec.z0 = window.z0, sec.z1 = window.z1;
   return sec;
 }
 
@@ -103,19 +114,9 @@ Section collect_section(const S& s, const std::vector<std::size_t>& nodes, Value
       out.push_back(double(v[k]));
     }
   });
-  Section sec;
-  sec.x0 = window.x0, sec.x1 = window.x1, sec.z0 = window.z0, sec.z1 = window.z1;
+  Section sec = detail::empty_section(window);
   if (t.size() != 3 * nodes.size()) return sec;  // not rank 0
-  for (std::size_t q = 0; q < nodes.size(); ++q) {
-    const double x = t[3 * q], z = t[3 * q + 1];
-    if (!window.contains(x, z)) {
-      ++sec.outside;
-      continue;
-    }
-    sec.x.push_back(x);
-    sec.z.push_back(z);
-    sec.value.push_back(t[3 * q + 2]);
-  }
+  for (std::size_t q = 0; q < nodes.size(); ++q) detail::add_point(sec, window, t[3 * q], t[3 * q + 1], t[3 * q + 2]);
   if (!nodes.empty()) sec.y = double(s.state().X.y[nodes.front()]);
   return sec;
 }
