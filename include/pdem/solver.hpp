@@ -653,8 +653,8 @@ public:
     Diagnostics d;
     d.step = m_step;
     d.time = m_time;
-    auto e = detail::exact_sums<2>(
-        m_state.size(), observe::detail::mine(*this), [&](std::size_t i, std::array<double, 2>& acc) {
+    auto e = detail::exact_sums_in<2>(
+        m_state.size(), observe::detail::own_spans(*this), [&](std::size_t i, std::array<double, 2>& acc) {
           const double vx = m_state.v.x[i], vy = m_state.v.y[i], vz = m_state.v.z[i];
           acc[0] = 0.5 * double(m_state.mass[i]) * (vx * vx + vy * vy + vz * vz);
           if constexpr (Contact::enabled) acc[1] = m_contact.rotational_energy_of(m_state, i);
@@ -684,28 +684,23 @@ public:
   /// nodes; collective).
   template <int K, class G>
   std::array<double, K> bond_sums(G&& g) const {
-    const std::size_t n = m_state.size();
-    const std::uint8_t* own = m_owned.empty() ? nullptr : m_owned.data();
-    std::vector<std::array<double, K>> wi(n, std::array<double, K>{});
+    std::array<parallel::ExactSum, K> e{};
+    // Each node's sum in double, straight into the exact sums (no array
+    // of every node's terms): in a distributed run over this rank's nodes
+    // (NodeState::spans) alone.
     auto body = [&](auto pv, auto sc) {
       auto& gi = g;  // (Clang 14 cannot name g itself inside the parallel region of a generic lambda)
-#pragma omp parallel for if (n > detail::omp_min_bond_nodes) schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        if (own && !own[i]) continue;
-        std::array<double, K> a{};
+      e = detail::exact_sums_in<K>(m_state.size(), m_state.spans, [&](std::size_t i, std::array<double, K>& acc) {
         for_each_bond<decltype(pv)::value, decltype(sc)::value>(
             i, [&](std::size_t k, index_t, const T*, const T*, T l0, T, T s, T w) {
               std::array<double, K> b{};
               gi(i, k, double(s), b);
-              for (int c = 0; c < K; ++c) a[std::size_t(c)] += b[std::size_t(c)] * double(l0) * double(w);
+              for (int c = 0; c < K; ++c) acc[std::size_t(c)] += b[std::size_t(c)] * double(l0) * double(w);
             });
-        for (int c = 0; c < K; ++c) wi[i][std::size_t(c)] = 0.5 * a[std::size_t(c)] * double(m_state.volume[i]);
-      }
+        for (int c = 0; c < K; ++c) acc[std::size_t(c)] = 0.5 * acc[std::size_t(c)] * double(m_state.volume[i]);
+      }, detail::omp_min_bond_nodes);
     };
     dispatch(body);
-    auto e = detail::exact_sums<K>(
-        n, [](std::size_t) { return true; },
-        [&](std::size_t i, std::array<double, K>& acc) { acc = wi[i]; });
     return detail::reduce_exact(e, m_dist.comm);
   }
 

@@ -1,10 +1,14 @@
 // parallel::ExactSum: the exact sum where plain summation loses it (known
 // binary values), the same bits for any order and any split into merged
 // accumulators, exact on sums of scaled integers whose value is known, and
-// IEEE results for infinities and NaN.
+// IEEE results for infinities and NaN; detail::exact_sums_in over node
+// spans as one accumulator over the same nodes, on any thread count.
 #include <doctest/doctest.h>
 
+#include <pdem/detail/parallel.hpp>
 #include <pdem/parallel/exact_sum.hpp>
+
+#include "../thread_count.hpp"
 
 #include <algorithm>
 #include <array>
@@ -140,4 +144,51 @@ TEST_CASE("exact sum: infinities and NaN as IEEE addition") {
   a.clear();
   a.add(4.0);
   CHECK(a.value() == 4.0);
+}
+
+TEST_CASE("exact sums over spans: the listed nodes' terms, the same bits on any thread count as one accumulator") {
+  // detail::exact_sums_in walks ranges [spans[2k], spans[2k + 1]) (a
+  // distributed rank's own nodes) with one accumulator a thread; the
+  // reference is one ExactSum over the same terms, node by node.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> mant(-1.0, 1.0);
+  std::uniform_int_distribution<int> expo(-50, 50);
+  const std::size_t n = 20000;
+  std::vector<double> a(n), b(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    a[i] = std::ldexp(mant(rng), expo(rng));
+    b[i] = (i % 7 == 0) ? 0.0 : std::ldexp(mant(rng), expo(rng));  // zeros add nothing
+  }
+  // Spans: a long one (many pieces of 512), single nodes, adjacent ones,
+  // one that ends at n; and none (every node).
+  const std::vector<pdem::index_t> spans = {0, 1, 3, 1500, 1500, 1501, 4000, 4001, 9000, 15000, 19990, 20000};
+  auto f = [&](std::size_t i, std::array<double, 2>& acc) {
+    acc[0] += a[i];
+    acc[1] += b[i];
+  };
+  for (const auto* sp : {&spans, static_cast<const std::vector<pdem::index_t>*>(nullptr)}) {
+    ExactSum ra, rb;
+    std::size_t taken = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      bool in = sp == nullptr;
+      for (std::size_t k = 0; sp && k + 1 < sp->size(); k += 2) in = in || (i >= std::size_t((*sp)[k]) && i < std::size_t((*sp)[k + 1]));
+      if (!in) continue;
+      ++taken;
+      ra.add(a[i]);
+      rb.add(b[i]);
+    }
+    CHECK(taken == (sp ? 1 + 1497 + 1 + 1 + 6000 + 10 : n));
+    const std::vector<pdem::index_t> none;
+    for (int threads : {1, 2, 3, 4}) {
+      CAPTURE(threads);
+      pdem::test::ThreadCount tc(threads);
+      auto e = pdem::detail::exact_sums_in<2>(n, sp ? *sp : none, f);
+      CHECK(same_bits(e[0].value(), ra.value()));
+      CHECK(same_bits(e[1].value(), rb.value()));
+      // A threshold below the count: the parallel walk on every thread count.
+      auto p = pdem::detail::exact_sums_in<2>(n, sp ? *sp : none, f, 16);
+      CHECK(same_bits(p[0].value(), ra.value()));
+      CHECK(same_bits(p[1].value(), rb.value()));
+    }
+  }
 }

@@ -7,6 +7,7 @@
 
 #include <pdem/parallel/communicator.hpp>
 #include <pdem/parallel/exact_sum.hpp>
+#include <pdem/types.hpp>
 
 #include <algorithm>
 #include <array>
@@ -104,6 +105,43 @@ std::array<parallel::ExactSum, K> exact_sums(std::size_t n, Take&& take, F&& f) 
       f(i, acc);
       for (int c = 0; c < K; ++c)
         if (acc[std::size_t(c)] != 0.0) part[b][std::size_t(c)].add(acc[std::size_t(c)]);
+    }
+  }
+  std::array<parallel::ExactSum, K> s{};
+  for (const auto& p : part)
+    for (int c = 0; c < K; ++c) s[std::size_t(c)].merge(p[std::size_t(c)]);
+  return s;
+}
+
+/// The same over the nodes of `spans`, ranges [spans[2k], spans[2k + 1])
+/// in ascending order (NodeState::spans: a distributed rank's own nodes),
+/// or over every i in [0, n) when `spans` is empty: a rank walks its own
+/// nodes, not all n, and gets the sums exact_sums(n, own, f) gives. Each
+/// thread adds into its own accumulators (an exact sum does not depend on
+/// the grouping), over pieces of at most 512 nodes, when there are more
+/// than `min_parallel` nodes (omp_min_bond_nodes for per-node bond loops).
+template <int K, class F>
+std::array<parallel::ExactSum, K> exact_sums_in(std::size_t n, const std::vector<index_t>& spans, F&& f,
+                                                std::size_t min_parallel = omp_min_items) {
+  constexpr std::size_t B = 512;
+  std::vector<std::array<std::size_t, 2>> piece;
+  std::size_t items = 0;
+  auto cut = [&](std::size_t a, std::size_t b) {
+    items += b - a;
+    for (; a < b; a += B) piece.push_back({a, std::min(b, a + B)});
+  };
+  if (spans.empty()) cut(0, n);
+  for (std::size_t k = 0; k + 1 < spans.size(); k += 2) cut(std::size_t(spans[k]), std::size_t(spans[k + 1]));
+  const bool par = items > min_parallel;
+  std::vector<std::array<parallel::ExactSum, K>> part(std::size_t(par ? max_threads() : 1));
+#pragma omp parallel for if (par) schedule(static)
+  for (std::size_t b = 0; b < piece.size(); ++b) {
+    std::array<parallel::ExactSum, K>& mine = part[par ? std::size_t(thread_num()) : 0];
+    for (std::size_t i = piece[b][0]; i < piece[b][1]; ++i) {
+      std::array<double, K> acc{};
+      f(i, acc);
+      for (int c = 0; c < K; ++c)
+        if (acc[std::size_t(c)] != 0.0) mine[std::size_t(c)].add(acc[std::size_t(c)]);
     }
   }
   std::array<parallel::ExactSum, K> s{};

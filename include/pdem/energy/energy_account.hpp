@@ -334,7 +334,7 @@ private:
   template <class S>
   static double support_power(const S& s) {
     const auto& st = s.state();
-    auto e = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
+    auto e = exact_sums_in<1>(st.size(), st.spans, [&](std::size_t i, std::array<double, 1>& acc) {
       if (!st.fix[i]) return;
       for (int c = 0; c < 3; ++c)
         if (st.fix[i] & (1u << c))
@@ -348,7 +348,7 @@ private:
     const auto& st = s.state();
     const double g[3] = {double(st.gravity[0]), double(st.gravity[1]), double(st.gravity[2])};
     if (g[0] == 0.0 && g[1] == 0.0 && g[2] == 0.0) return 0.0;
-    auto e = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
+    auto e = exact_sums_in<1>(st.size(), st.spans, [&](std::size_t i, std::array<double, 1>& acc) {
       acc[0] += double(st.mass[i]) * (g[0] * double(st.u.x[i]) + g[1] * double(st.u.y[i]) + g[2] * double(st.u.z[i]));
     });
     return reduce_exact(e, s.communicator())[0];
@@ -384,7 +384,10 @@ private:
     // A row is its node's (the first node of its pairs, or a wall's node).
     const auto own = mine(s);
     const std::size_t n = st.size();
-    auto take = [&](std::size_t r) { return own(s.contact_row_key(r) % n); };
+    auto take = [&](std::size_t r) {
+      const std::size_t key = s.contact_row_key(r);
+      return own(key < n ? key : key % n);  // (no division for the pair rows)
+    };
     auto e = exact_sums<6>(s.num_contact_rows(), take, [&](std::size_t r, std::array<double, 6>& acc) {
       s.visit_contact_row(r, [&](const auto& pc, T Rs, T dn, const vec& n, const vec& vrel, const vec& F, const vec& ft,
                                  index_t i, index_t j) {
@@ -417,7 +420,7 @@ private:
     Stored o;
     const auto& st = s.state();
     const double h = 0.5 * s.dt();
-    auto k = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
+    auto k = exact_sums_in<1>(st.size(), st.spans, [&](std::size_t i, std::array<double, 1>& acc) {
       const double m = double(st.mass[i]);
       for (int c = 0; c < 3; ++c) {
         const double v = double(st.v[c][i]);
@@ -442,7 +445,7 @@ private:
       const auto& tq = s.contact_torque();
       const auto& in = s.intact_bonds();
       const std::vector<double>& rad = s.radius();
-      auto r = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
+      auto r = exact_sums_in<1>(st.size(), st.spans, [&](std::size_t i, std::array<double, 1>& acc) {
         if (in[i] != 0) return;
         const double I = 0.4 * double(st.mass[i]) * rad[i] * rad[i];
         for (int c = 0; c < 3; ++c) {
@@ -474,7 +477,7 @@ private:
     const auto& hist = s.bond_history();
     const auto& laws = s.laws();
     const double dt = s.dt();
-    auto e = exact_sums<1>(st.size(), mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
+    auto e = exact_sums_in<1>(st.size(), st.spans, [&](std::size_t i, std::array<double, 1>& acc) {
       if (in[i] == m_prev_intact[i]) return;
       m_prev_intact[i] = in[i];
       const Law& law = laws[std::size_t(st.body[i])];

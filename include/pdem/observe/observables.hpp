@@ -42,6 +42,15 @@ auto mine(const S& s) {
     if (comm_of(s) && !s.owned_nodes().empty()) own = s.owned_nodes().data();
   return [own](std::size_t i) { return !own || own[i] != 0; };
 }
+// The nodes mine(s) takes, as ranges [spans[2k], spans[2k + 1]) in
+// ascending order (NodeState::spans); empty: every node.
+template <class S>
+const std::vector<index_t>& own_spans(const S& s) {
+  static const std::vector<index_t> every;
+  if constexpr (requires { s.owned_nodes(); })
+    if (comm_of(s) && !s.owned_nodes().empty()) return s.state().spans;
+  return every;
+}
 // The sum over the ranks of `n` (n itself in a serial run).
 inline long long over_ranks(long long n, parallel::Communicator* c) {
   if (!c) return n;
@@ -57,7 +66,7 @@ inline long long over_ranks(long long n, parallel::Communicator* c) {
 template <class S>
 double kinetic_energy(const S& s) {
   const auto& st = s.state();
-  auto e = pdem::detail::exact_sums<1>(st.size(), detail::mine(s), [&](std::size_t i, std::array<double, 1>& acc) {
+  auto e = pdem::detail::exact_sums_in<1>(st.size(), detail::own_spans(s), [&](std::size_t i, std::array<double, 1>& acc) {
     const double vx = st.v.x[i], vy = st.v.y[i], vz = st.v.z[i];
     acc[0] = 0.5 * double(st.mass[i]) * (vx * vx + vy * vy + vz * vz);
   });
