@@ -69,6 +69,26 @@ PairImpact pair_impact(double e, double steps_per_contact) {
 
 }  // namespace
 
+TEST_CASE("bilinear damage dissipation: the envelope's area minus the secant energy, to 1e-9 even for a barely "
+          "damaged bond") {
+  // Reference: the area under the bilinear envelope up to the largest
+  // stretch s* minus the energy the secant line leaves at s*, in long
+  // double by the areas themselves (an independent route; its own
+  // cancellation costs 9 of its 19 digits at d = 1e-9).
+  const BilinearSoftening<double> law(1.0e18, 0.004, 0.011, 0.003);
+  const long double c = law.c, s1 = law.s1, sc = law.sc;
+  for (const float d : {1e-9f, 1e-6f, 1e-3f, 0.1f, 0.5f, 0.9f, 1.0f}) {
+    CAPTURE(d);
+    const long double ss = s1 * sc / (sc - (long double)d * (sc - s1));
+    const long double area = 0.5L * c * s1 * s1 + c * s1 * ((sc - s1) * (sc - s1) - (sc - ss) * (sc - ss)) / (2 * (sc - s1));
+    const long double secant = 0.5L * ss * c * s1 * (sc - ss) / (sc - s1);
+    const double ref = double(area - secant);
+    CHECK(std::abs(detail::damage_dissipation(law, d) - ref) <= 1e-9 * ref);
+  }
+  CHECK(detail::damage_dissipation(law, 0.0f) == 0.0);
+  CHECK(detail::damage_dissipation(law, 1.0f) == doctest::Approx(0.5 * law.c * law.s1 * law.sc).epsilon(1e-15));
+}
+
 TEST_CASE("elastic impact of two nodes: residual < 1e-3 K0 at every step and second order in dt, contact energy "
           "peaks at K0 (energy conservation: both at rest at maximum compression)") {
   const ThreadCount one(1);

@@ -111,12 +111,15 @@ namespace detail {
 /// per V_i V_j [J/m^7]: the area under the envelope up to the largest
 /// stretch s* (s* = s1 sc / (sc - d (sc - s1))) minus the secant energy
 /// left at s*, c s1 sc (s* - s1) / (2 (sc - s1)); c s1 sc / 2 once broken.
+/// With s* - s1 = s1 d (sc - s1) / (sc - d (sc - s1)) that is
+/// c s1^2 sc d / (2 (sc - d (sc - s1))), evaluated so: the difference
+/// s* - s1 of a barely damaged bond would cancel most of its digits (7 of
+/// 16 at d = 1e-9).
 template <class T>
 double damage_dissipation(const BilinearSoftening<T>& law, float d) {
   if (!(d > 0.0f)) return 0.0;
   const double c = double(law.c), s1 = double(law.s1), sc = double(law.sc), dd = std::min(1.0, double(d));
-  const double ss = s1 * sc / (sc - dd * (sc - s1));
-  return c * s1 * sc * (ss - s1) / (2.0 * (sc - s1));
+  return c * s1 * s1 * sc * dd / (2.0 * (sc - dd * (sc - s1)));
 }
 
 /// True for bond laws whose history holds the dissipated energy
