@@ -7,7 +7,8 @@
 #   drivers_vs_serial.sh NP WORK DC STACK MPIEXEC [MPIEXEC_FLAGS...]
 #       the same runs on NP ranks into WORK/np<NP>_{dc,stack}; every file
 #       must be byte for byte the serial one, summary.json but for its
-#       timings, command line and rank count. On 3 ranks the DC run also
+#       timings, command line, rank count and rebalancing cuts (and, for
+#       a resumed run, its contact rebuild counts). On 3 ranks the DC run also
 #       stops at step 1000 (a checkpoint) and resumes on 2 ranks, into the
 #       same files. PDEM_DRIVERS_THREADS=T (default 1) runs each rank on T
 #       OpenMP threads (--threads T), into WORK/np<NP>x<T>_{dc,stack}: the
@@ -38,8 +39,8 @@ np=$what
 run=("$@" -n "$np")
 tag=np$np
 [[ $threads != 1 ]] && tag=np${np}x$threads
-same() {  # same NAME SERIAL_DIR DIST_DIR RANKS [THREADS]
-  local name=$1 a=$2 b=$3 ranks=$4 nt=${5:-1} n=0
+same() {  # same NAME SERIAL_DIR DIST_DIR RANKS [THREADS [resumed]]
+  local name=$1 a=$2 b=$3 ranks=$4 nt=${5:-1} resumed=${6:-} n=0
   for f in "$a"/*; do
     local base
     base=$(basename "$f")
@@ -51,11 +52,15 @@ same() {  # same NAME SERIAL_DIR DIST_DIR RANKS [THREADS]
     fi
     n=$((n + 1))
   done
-  python3 - "$a/summary.json" "$b/summary.json" "$name" "$ranks" "$nt" <<'PY'
+  python3 - "$a/summary.json" "$b/summary.json" "$name" "$ranks" "$nt" "$resumed" <<'PY'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 skip = {"wall_time_s", "setup_time_s", "cpu_time_s", "command", "ranks", "threads", "phase_costs",
-        "contact_rebuilds", "contact_rebuild_causes", "rebalance_cuts"}
+        "rebalance_cuts"}
+# A resumed run lists its contacts afresh at the checkpoint's positions
+# (serially too): its rebuild counts are its own.
+if sys.argv[6] == "resumed":
+    skip |= {"contact_rebuilds", "contact_rebuild_causes"}
 bad = []
 def walk(x, y, path):
     if isinstance(x, dict) and isinstance(y, dict):
@@ -97,5 +102,5 @@ if [[ $np == 3 && $threads == 1 ]]; then
     { echo "drivers_vs_serial: FAIL: the 3-rank DC run did not stop at step 1000" >&2; exit 1; }
   run2=("$@" -n 2)
   "${run2[@]}" "$dc" --resume "$work/np3to2_dc" --threads 1 >>"$work/np3to2_dc.log"
-  same "dc_test (3 ranks, resumed on 2)" "$work/serial_dc" "$work/np3to2_dc" 2
+  same "dc_test (3 ranks, resumed on 2)" "$work/serial_dc" "$work/np3to2_dc" 2 1 resumed
 fi

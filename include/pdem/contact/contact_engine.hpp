@@ -248,7 +248,9 @@ public:
   /// new candidates and their nodes that moved off their listing position
   /// (with those nodes' displacements), and so take the serial run's
   /// rebuild decisions; the pairs' other nodes (u, v, omega) are sent by
-  /// their owners. The wall reactions and the contact count are exact sums
+  /// their owners. Lists built before (a run that stepped, a checkpoint
+  /// loaded, a run distributed anew) are kept, as the serial run keeps
+  /// them. The wall reactions and the contact count are exact sums
   /// over the ranks. `bond_intact(k)` must be right for every bond here:
   /// call this where every rank holds the same state (before the first
   /// step). Every later compute() is collective.
@@ -267,7 +269,13 @@ public:
     for (auto* b : {&m_dist.sbuf, &m_dist.rbuf}) b->assign(std::size_t(P), {});
     m_dist.halo_stale = true;
     m_dist.own_cand_of = std::size_t(-1);  // made afresh at the next use
-    m_built = false;  // the next evaluation lists afresh (the same touching pairs)
+    // Lists already built stay: every rank holds the same ones, the serial
+    // run's (a run distributed anew, Solver::redistribute, has gathered
+    // each pair's history from its owner first), so listing afresh here
+    // would only add rebuilds the serial run does not make, and move the
+    // listing positions its later rebuild decisions start from. The
+    // ownership's own structures (the pairs' ghosts, this rank's rows and
+    // candidates) are made afresh at the next evaluation.
   }
   /// Solver::gather_state's contact part (collective): every node's
   /// angular velocity, contact force and torque from its owner, every
