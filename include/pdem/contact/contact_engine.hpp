@@ -23,6 +23,7 @@
 #include <pdem/types.hpp>
 
 #include <algorithm>
+#include <stdexcept>
 #include <tuple>
 #include <array>
 #include <cmath>
@@ -1463,23 +1464,26 @@ private:
   // sorted by (i, j); the per-contact history of the previous list is
   // carried over by merging on (i, j).
   void build_pairs(const NodeState<T>& s, const Families& fam) {
-    const std::size_t nc = m_cand.size();
     const double cut = m_h * (1.0 + m_cfg.skin), cut2 = cut * cut;
     auto x0 = [&](index_t i) { return x0d(i); };
     m_grid.build(m_cand, x0, grid_edge(), false, nullptr);
     for (index_t i : m_fast) m_is_fast[std::size_t(i)] = 0;
     m_fast.clear();
 
-    const int nt = nc > omp_min_items ? detail::max_threads() : 1;
+    // Distributed: each rank lists the rows of its own candidates, and the
+    // ranks gather them (below).
+    const std::vector<index_t>& rows = m_dist.comm ? own_candidates() : m_cand;
+    const std::size_t nr = rows.size();
+    const int nt = nr > omp_min_items ? detail::max_threads() : 1;
     std::vector<PairBlock> blk(static_cast<std::size_t>(nt));
 #pragma omp parallel num_threads(nt)
     {
       const int t = detail::thread_num();
-      const std::size_t b0 = nc * std::size_t(t) / std::size_t(nt), b1 = nc * std::size_t(t + 1) / std::size_t(nt);
+      const std::size_t b0 = nr * std::size_t(t) / std::size_t(nt), b1 = nr * std::size_t(t + 1) / std::size_t(nt);
       PairBlock& out = blk[std::size_t(t)];
       std::vector<index_t> row;
       for (std::size_t a = b0; a < b1; ++a) {
-        const index_t i = m_cand[a];
+        const index_t i = rows[a];
         const auto xi = x0d(i);
         row.clear();
         m_grid.visit(xi.data(), [&](index_t j) {
@@ -1497,7 +1501,7 @@ private:
     PairBlock all;
     all.reserve(np);
     for (const PairBlock& b : blk) all.append(b);
-    install_pairs(std::move(all));
+    install_pairs(m_dist.comm ? gather_rows(all) : std::move(all));
   }
 
   // Re-lists the rows of the nodes in m_moved (moved skin h / 2 off their x0)
@@ -1595,6 +1599,53 @@ private:
       kji.push_back(kba);
     }
   };
+
+  // A distributed full build: `mine` holds this rank's candidates' rows
+  // (sorted by (i, j)); every rank receives every rank's (one allgather of
+  // 3 values a pair and 2 a row, sent only by the row's owner) and joins
+  // them in candidate order, the serial run's list. Before, every rank
+  // listed every candidate's row: in the stack, half of a rank's time.
+  PairBlock gather_rows(const PairBlock& mine) {
+    Dist& d = m_dist;
+    std::vector<double>& out = d.mine;
+    out.clear();
+    out.reserve(2 * own_candidates().size() + 3 * mine.i.size());
+    std::size_t p = 0;
+    for (index_t i : own_candidates()) {
+      const std::size_t h = out.size();
+      out.push_back(double(i));
+      out.push_back(0.0);
+      for (; p < mine.i.size() && mine.i[p] == i; ++p) {
+        out.push_back(double(mine.j[p]));
+        out.push_back(double(mine.kij[p]));
+        out.push_back(double(mine.kji[p]));
+      }
+      out[h + 1] = double((out.size() - h - 2) / 3);
+    }
+    d.comm->allgather(out, d.all, d.counts);
+    // Each rank's rows come in ascending candidate order, so one cursor a
+    // rank, walking the candidates in order, takes them in list order.
+    std::vector<std::size_t> at(d.counts.size(), 0);
+    for (std::size_t q = 1; q < at.size(); ++q) at[q] = at[q - 1] + std::size_t(d.counts[q - 1]);
+    const std::size_t np = (d.all.size() - 2 * m_cand.size()) / 3;
+    PairBlock all;
+    all.reserve(np);
+    for (index_t i : m_cand) {
+      std::size_t& c = at[std::size_t(d.owner[std::size_t(i)])];
+      if (c + 1 >= d.all.size() || index_t(d.all[c]) != i)
+        throw std::logic_error("ContactEngine::gather_rows: the ranks' candidate rows disagree at node " +
+                               std::to_string(i));
+      const std::size_t len = std::size_t(d.all[c + 1]);
+      c += 2;
+      for (std::size_t k = 0; k < len; ++k, c += 3) {
+        all.i.push_back(i);
+        all.j.push_back(index_t(d.all[c]));
+        all.kij.push_back(offset_t(d.all[c + 1]));
+        all.kji.push_back(offset_t(d.all[c + 2]));
+      }
+    }
+    return all;
+  }
 
   // Makes `nw` (sorted by (i, j)) the pair list, carrying the tangential
   // history of pairs present in both lists, and builds the rows.
