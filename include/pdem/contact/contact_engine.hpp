@@ -1328,33 +1328,42 @@ private:
 
   // Who sends whom which nodes for the pairs: the lists are every rank's,
   // so each rank finds its sends and receives alone: for a pair of nodes of
-  // two ranks, each rank needs the other's node.
+  // two ranks, each rank needs the other's node. Only this rank's
+  // candidates' pairs are walked: their rows (as first node) and the pairs
+  // that name them second (m_gj), not every listed pair.
   void contact_halo() {
     Dist& d = m_dist;
-    const int me = d.comm->rank();
     for (auto* l : {&d.send, &d.recv})
       for (auto& v : *l) v.clear();
-    for (std::size_t p = 0; p < m_pi.size(); ++p) {
-      const std::size_t i = std::size_t(m_pi[p]), j = std::size_t(m_pj[p]);
-      const int oi = d.owner[i], oj = d.owner[j];
-      if (oi == oj || (oi != me && oj != me)) continue;
-      const std::size_t q = std::size_t(oi == me ? oj : oi);
-      d.send[q].push_back(index_t(oi == me ? i : j));
-      d.recv[q].push_back(index_t(oi == me ? j : i));
-    }
-    for (auto* l : {&d.send, &d.recv})
-      for (auto& v : *l) {
-        std::sort(v.begin(), v.end());
-        v.erase(std::unique(v.begin(), v.end()), v.end());
-      }
     // The candidate rows holding a pair of this rank's: its nodes' rows,
     // and the rows of other nodes with a pair to one of its nodes.
     d.rows.clear();
-    for (std::size_t a = 0; a < m_cand.size(); ++a) {
-      bool mine = d.owned[std::size_t(m_cand[a])] != 0;
-      for (offset_t p = m_poff[a]; !mine && p < m_poff[a + 1]; ++p) mine = d.owned[std::size_t(m_pj[std::size_t(p)])] != 0;
-      if (mine) d.rows.push_back(index_t(a));
+    // A pair of node `mine` (this rank's) with `them`: if `them` is another
+    // rank's, each sends the other its node, and `them`'s row (when the pair
+    // is in it) holds a pair of this rank's.
+    auto other = [&](index_t mine, index_t them, offset_t row_of_them) {
+      if (d.owned[std::size_t(them)]) return;
+      const std::size_t q = std::size_t(d.owner[std::size_t(them)]);
+      d.send[q].push_back(mine);
+      d.recv[q].push_back(them);
+      if (row_of_them >= 0) d.rows.push_back(index_t(row_of_them));
+    };
+    for (index_t i : own_candidates()) {
+      const std::size_t a = std::size_t(m_slot[std::size_t(i)]);
+      d.rows.push_back(index_t(a));
+      for (offset_t p = m_poff[a]; p < m_poff[a + 1]; ++p) other(i, m_pj[std::size_t(p)], -1);
+      for (offset_t e = m_gjoff[a]; e < m_gjoff[a + 1]; ++e) {
+        const index_t k = m_pi[std::size_t(m_gj[std::size_t(e)])];
+        other(i, k, offset_t(m_slot[std::size_t(k)]));
+      }
     }
+    auto sorted_set = [](std::vector<index_t>& v) {
+      std::sort(v.begin(), v.end());
+      v.erase(std::unique(v.begin(), v.end()), v.end());
+    };
+    for (auto* l : {&d.send, &d.recv})
+      for (auto& v : *l) sorted_set(v);
+    sorted_set(d.rows);
     d.halo_stale = false;
   }
 
