@@ -1613,7 +1613,7 @@ private:
   // (sorted by (i, j)); every rank receives every rank's (one allgather of
   // 3 values a pair and 2 a row, sent only by the row's owner) and joins
   // them in candidate order, the serial run's list. Before, every rank
-  // listed every candidate's row: in the stack, half of a rank's time.
+  // listed every candidate's row: in the stack, a quarter of a rank's time.
   PairBlock gather_rows(const PairBlock& mine) {
     Dist& d = m_dist;
     std::vector<double>& out = d.mine;
