@@ -113,6 +113,31 @@ TEST_CASE("rcb: the same parts whatever the input order") {
   }
 }
 
+TEST_CASE("rcb: with trim, a few points far out do not turn the cut across the body (the balancer's debris)") {
+  // A 2 x 2 x 20 column (a stack, 19 tall) and two points 100 out to the
+  // sides (debris): the whole box is longest in y, the central 90 % of the
+  // weight is longest in z.
+  Points p = lattice(2, 2, 20, [](int, int, int) { return 1.0; });
+  p.add(0, -100, 3, 1.0);
+  p.add(0, 100, 15, 1.0);
+  const auto whole = pdem::parallel::rcb(p.x, p.y, p.z, p.w, 2);
+  const auto central = pdem::parallel::rcb(p.x, p.y, p.z, p.w, 2, 0.05);
+  // Across y (the bounding box): the parts overlap in z, apart in y.
+  CHECK(whole.hi[0][1] < whole.lo[1][1]);
+  CHECK(whole.lo[0][2] <= whole.hi[1][2]);
+  // Across z with trim, at the column's middle: 10 layers of 4 and the
+  // lower debris point below, half of the 82.
+  CHECK(central.hi[0][2] < central.lo[1][2]);
+  CHECK(central.hi[0][2] == 9.0);
+  CHECK(central.weight[0] == 41.0);
+  // trim 0 is the whole box.
+  CHECK(pdem::parallel::rcb(p.x, p.y, p.z, p.w, 2, 0.0).owner == whole.owner);
+  CHECK_THROWS_WITH_AS(pdem::parallel::rcb(p.x, p.y, p.z, p.w, 2, 0.5), doctest::Contains("trim = 0.5"),
+                       pdem::InvalidArgument);
+  CHECK_THROWS_WITH_AS(pdem::parallel::rcb(p.x, p.y, p.z, p.w, 2, -0.1), doctest::Contains("trim"),
+                       pdem::InvalidArgument);
+}
+
 TEST_CASE("rcb: bad input is named") {
   Points p = lattice(3, 1, 1, [](int, int, int) { return 1.0; });
   CHECK_THROWS_WITH_AS(split(p, 0), doctest::Contains("parts = 0"), pdem::InvalidArgument);

@@ -57,7 +57,36 @@ namespace detail {
 struct RcbInput {
   std::array<std::span<const double>, 3> x;
   std::span<const double> w;
+  double trim = 0.0;  // weight fraction at each end the choice of the axis ignores
 };
+
+// The extent along axis c of the points idx[a, b) that hold the central
+// 1 - 2 trim of their weight (the whole box for trim = 0).
+inline double central_extent(const RcbInput& in, const std::vector<std::size_t>& idx, std::size_t a, std::size_t b,
+                             int c) {
+  const auto& xc = in.x[std::size_t(c)];
+  double lo = xc[idx[a]], hi = lo;
+  if (in.trim <= 0.0) {
+    for (std::size_t q = a; q < b; ++q) lo = std::min(lo, xc[idx[q]]), hi = std::max(hi, xc[idx[q]]);
+    return hi - lo;
+  }
+  std::vector<std::size_t> o(idx.begin() + std::ptrdiff_t(a), idx.begin() + std::ptrdiff_t(b));
+  std::sort(o.begin(), o.end(), [&](std::size_t i, std::size_t j) { return xc[i] < xc[j] || (xc[i] == xc[j] && i < j); });
+  double total = 0.0;
+  for (std::size_t i : o) total += in.w[i];
+  const double cut_lo = in.trim * total, cut_hi = (1.0 - in.trim) * total;
+  double below = 0.0;
+  bool found_lo = false;
+  for (std::size_t i : o) {
+    below += in.w[i];
+    if (!found_lo && below >= cut_lo) lo = xc[i], found_lo = true;
+    if (below >= cut_hi) {
+      hi = xc[i];
+      break;
+    }
+  }
+  return hi - lo;
+}
 
 /// Each node's live work in bonds: 1 + its intact bonds + `contact_weight`
 /// times its touching contacts of the last evaluation (pair rows it heads,
@@ -98,14 +127,14 @@ inline void rcb_split(const RcbInput& in, std::vector<std::size_t>& idx, std::si
     out.hi[std::size_t(p0)] = hi;
     return;
   }
-  // The longest side of the set's box (ties: the lowest axis).
+  // The longest side of the set's box, or of the box of its central
+  // weight (trim > 0), ties: the lowest axis.
   int axis = 0;
   {
     double best = -1.0;
     for (int c = 0; c < 3; ++c) {
-      double lo = in.x[c][idx[a]], hi = lo;
-      for (std::size_t q = a; q < b; ++q) lo = std::min(lo, in.x[c][idx[q]]), hi = std::max(hi, in.x[c][idx[q]]);
-      if (hi - lo > best) best = hi - lo, axis = c;
+      const double ext = central_extent(in, idx, a, b, c);
+      if (ext > best) best = ext, axis = c;
     }
   }
   const auto& xa = in.x[std::size_t(axis)];
@@ -140,12 +169,18 @@ inline void rcb_split(const RcbInput& in, std::vector<std::size_t>& idx, std::si
 }  // namespace detail
 
 /// Splits the points (x[i], y[i], z[i]) [m] of weights w[i] > 0 into
-/// `parts` boxes of equal weight (see the file comment). Throws
-/// pdem::InvalidArgument naming the parameter when the sizes differ, a
-/// weight or coordinate is not finite (or a weight not positive), parts < 1,
-/// or there are fewer distinct positions than parts to cut between.
+/// `parts` boxes of equal weight (see the file comment). With `trim` in
+/// (0, 0.5), each split chooses its axis by the box of the central
+/// 1 - 2 trim of the set's weight instead of the whole box: a few points
+/// far out (debris flown off a body) then do not turn the cut across the
+/// body. Throws pdem::InvalidArgument naming the parameter when the sizes
+/// differ, a weight or coordinate is not finite (or a weight not
+/// positive), parts < 1, trim is outside [0, 0.5), or there are fewer
+/// distinct positions than parts to cut between.
 inline Partition rcb(std::span<const double> x, std::span<const double> y, std::span<const double> z,
-                     std::span<const double> w, int parts) {
+                     std::span<const double> w, int parts, double trim = 0.0) {
+  if (!(trim >= 0.0 && trim < 0.5))
+    throw InvalidArgument("parallel::rcb trim", std::to_string(trim), "must be in [0, 0.5)");
   const std::size_t n = x.size();
   if (y.size() != n || z.size() != n || w.size() != n)
     throw InvalidArgument("parallel::rcb sizes", std::to_string(n) + ", " + std::to_string(y.size()) + ", " +
@@ -169,7 +204,7 @@ inline Partition rcb(std::span<const double> x, std::span<const double> y, std::
   out.hi.assign(std::size_t(parts), {});
   std::vector<std::size_t> idx(n);
   std::iota(idx.begin(), idx.end(), std::size_t(0));
-  detail::rcb_split({{x, y, z}, w}, idx, 0, n, 0, parts, out);
+  detail::rcb_split({{x, y, z}, w, trim}, idx, 0, n, 0, parts, out);
   return out;
 }
 
@@ -192,22 +227,60 @@ Partition rcb_across_rows(const S& s, int parts) {
   return rcb(x0, y, z, w, parts);
 }
 
+namespace detail {
+
+/// Group g of `s.node_rows()` (a whole lattice row; node g off the
+/// lattice): the mean of its nodes' current positions X + u [m] and the
+/// sum of their work `w`, as x, y, z, work.
+template <class S>
+std::array<double, 4> group_centre(const S& s, std::span<const double> w, std::size_t g) {
+  const auto rows = s.node_rows();
+  const std::size_t a = rows.empty() ? g : std::size_t(rows[g]), b = rows.empty() ? g + 1 : std::size_t(rows[g + 1]);
+  const auto& st = s.state();
+  std::array<double, 4> c{0.0, 0.0, 0.0, 0.0};
+  for (std::size_t i = a; i < b; ++i) {
+    c[0] += double(st.X.x[i]) + double(st.u.x[i]);
+    c[1] += double(st.X.y[i]) + double(st.u.y[i]);
+    c[2] += double(st.X.z[i]) + double(st.u.z[i]);
+    c[3] += w[i];
+  }
+  const double k = double(b - a);
+  c[0] /= k, c[1] /= k, c[2] /= k;
+  return c;
+}
+
+/// A partition of the groups of `rows` (node_rows(); empty: one node a
+/// group) made one of the n nodes: each node gets its group's part.
+inline void groups_to_nodes(std::span<const index_t> rows, std::size_t n, Partition& p) {
+  if (rows.empty()) return;
+  std::vector<int> owner(n);
+  for (std::size_t g = 0; g + 1 < rows.size(); ++g)
+    for (index_t i = rows[g]; i < rows[g + 1]; ++i) owner[std::size_t(i)] = p.owner[g];
+  p.owner = std::move(owner);
+}
+
+}  // namespace detail
+
+/// The weight fraction at each end that rcb_live's choice of the axes
+/// ignores. In crushable_stack on 2 ranks, the whole box of the rows'
+/// centres (debris 0.2-0.6 m out to the sides of a 0.15 m tall stack)
+/// turned the cut from across the stack to along it, at 3-7 times the
+/// ghosts (docs/scaling.md, "Session 21").
+inline constexpr double rcb_live_trim = 0.05;
+
 /// The bisection of a running distributed run (parallel::Balancer): the
 /// node groups of `s.node_rows()` (whole lattice rows, which a rank must
 /// keep whole; single nodes off the lattice), each at the mean of its
 /// nodes' current positions X + u and weighted by its live work: per node
 /// 1 + its intact bonds + `contact_weight` times its touching contacts
 /// (the pairs of which it is the first node, and its wall contacts).
+/// Each split's axis is the longest side of the box that holds the
+/// central 90 % of the groups' work (rcb with trim = rcb_live_trim).
 /// Every rank must hold the whole state (Solver::gather_state()) so that
 /// all cut alike. `owner` is per node; `weight`, `lo` and `hi` are the
 /// parts' work and the boxes of their groups' centroids.
-template <class S>
-Partition rcb_live(const S& s, int parts, double contact_weight) {
-  if (!(std::isfinite(contact_weight) && contact_weight >= 0.0))
-    throw InvalidArgument("parallel::rcb_live contact_weight", std::to_string(contact_weight), "must be finite and >= 0");
-  return rcb_live(s, parts, std::span<const double>(detail::live_work(s, contact_weight)));
-}
-/// The same with each node's work `w` given (detail::live_work).
+/// (With each node's work `w` given: detail::live_work; the overload
+/// below computes it.)
 template <class S>
 Partition rcb_live(const S& s, int parts, std::span<const double> w) {
   const std::size_t n = s.num_nodes();
@@ -216,26 +289,22 @@ Partition rcb_live(const S& s, int parts, std::span<const double> w) {
                           "needs one weight per node (" + std::to_string(n) + ")");
   const auto rows = s.node_rows();
   const std::size_t groups = rows.empty() ? n : rows.size() - 1;
-  std::vector<double> gx(groups, 0.0), gy(groups, 0.0), gz(groups, 0.0), gw(groups, 0.0);
-  const auto& st = s.state();
+  std::vector<double> gx(groups), gy(groups), gz(groups), gw(groups);
   for (std::size_t g = 0; g < groups; ++g) {
-    const std::size_t a = rows.empty() ? g : std::size_t(rows[g]), b = rows.empty() ? g + 1 : std::size_t(rows[g + 1]);
-    for (std::size_t i = a; i < b; ++i) {
-      gx[g] += double(st.X.x[i]) + double(st.u.x[i]);
-      gy[g] += double(st.X.y[i]) + double(st.u.y[i]);
-      gz[g] += double(st.X.z[i]) + double(st.u.z[i]);
-      gw[g] += w[i];
-    }
-    const double k = double(b - a);
-    gx[g] /= k, gy[g] /= k, gz[g] /= k;
+    const auto c = detail::group_centre(s, w, g);
+    gx[g] = c[0], gy[g] = c[1], gz[g] = c[2], gw[g] = c[3];
   }
-  Partition p = rcb(gx, gy, gz, gw, parts);
-  if (rows.empty()) return p;
-  std::vector<int> owner(n);
-  for (std::size_t g = 0; g < groups; ++g)
-    for (index_t i = rows[g]; i < rows[g + 1]; ++i) owner[std::size_t(i)] = p.owner[g];
-  p.owner = std::move(owner);
+  Partition p = rcb(gx, gy, gz, gw, parts, rcb_live_trim);
+  detail::groups_to_nodes(rows, n, p);
   return p;
+}
+
+/// The same with the live work of detail::live_work(s, contact_weight).
+template <class S>
+Partition rcb_live(const S& s, int parts, double contact_weight) {
+  if (!(std::isfinite(contact_weight) && contact_weight >= 0.0))
+    throw InvalidArgument("parallel::rcb_live contact_weight", std::to_string(contact_weight), "must be finite and >= 0");
+  return rcb_live(s, parts, std::span<const double>(detail::live_work(s, contact_weight)));
 }
 
 }  // namespace pdem::parallel
