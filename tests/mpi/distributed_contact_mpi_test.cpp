@@ -457,6 +457,59 @@ TEST_CASE("migration: nodes that change rank mid-run, while they touch, take the
   CHECK_THROWS_AS(pdem::parallel::Balancer({.max_imbalance = 0.9}), pdem::InvalidArgument);
 }
 
+TEST_CASE("balancer: parts that move as a whole do not cut; nodes moved into another rank's box do, and the cut "
+          "made from the ranks' own rows is rcb_live's of the whole state") {
+  const auto [rank, size] = world();
+  CAPTURE(rank);
+  CAPTURE(size);
+  S s = falling_blocks();
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  s.distribute(pdem::parallel::rcb_across_rows(s, size).owner, comm);
+  pdem::parallel::Balancer balance({.max_imbalance = 1.2, .escape = 0.5 * h});
+  const pdem::parallel::BalanceReport first = balance.check(s);  // records the baseline
+  CHECK_FALSE(first.moved);
+  CHECK(first.escaped == 0);  // the bisection's boxes do not overlap
+  auto& st = s.state();
+  const std::size_t n = s.num_nodes();
+  // Every node 20 h up and 5 h aside, on every rank alike: each rank's
+  // box goes with its nodes, nobody enters another's (the trigger before
+  // session 21, a node 0.5 h outside its rank's box at the last cut, cut here).
+  for (std::size_t i = 0; i < n; ++i) st.u.z[i] += 20 * h, st.u.y[i] += 5 * h;
+  const pdem::parallel::BalanceReport still = balance.check(s);
+  CHECK(still.escaped == 0);
+  CHECK_FALSE(still.by_escape);
+  CHECK_FALSE(still.by_drift);
+  CHECK_FALSE(still.moved);
+  // The upper block brought down into the lower one's place.
+  for (std::size_t i = 0; i < n; ++i)
+    if (st.X.z[i] > 8.3 * h) st.u.z[i] -= 8.6 * h;
+  const std::vector<int> before(s.node_owner().begin(), s.node_owner().end());
+  const pdem::parallel::BalanceReport in = balance.check(s);
+  if (rank == 0) MESSAGE("on " << size << " ranks: " << in.escaped << " nodes inside another rank's box, "
+                                << in.nodes_moved << " moved by the cut");
+  if (size > 1) {
+    CHECK(in.escaped > 0);
+    CHECK(in.by_escape);
+    CHECK(in.moved);
+  } else {
+    CHECK(in.escaped == 0);
+    CHECK_FALSE(in.moved);
+  }
+  long changed = 0;
+  for (std::size_t i = 0; i < n; ++i) changed += before[i] != s.node_owner()[i] ? 1 : 0;
+  CHECK(changed == in.nodes_moved);
+  // The cut from the owners' rows is the one of the whole state, on every rank.
+  s.gather_state();
+  const pdem::parallel::Partition whole = pdem::parallel::rcb_live(s, size, balance.options().contact_weight);
+  CHECK(whole.owner == std::vector<int>(s.node_owner().begin(), s.node_owner().end()));
+  CHECK(in.imbalance_after == whole.imbalance());
+  // What the cut left inside others' boxes is the new baseline: no trigger.
+  const pdem::parallel::BalanceReport after = balance.check(s);
+  CHECK(after.escaped_at_cut == after.escaped);
+  CHECK_FALSE(after.by_escape);
+  CHECK_FALSE(after.moved);
+}
+
 TEST_CASE("VTU pieces: each rank writes its own nodes, bitwise the serial run's VTU of those nodes, and rank 0 "
           "the .pvtu that joins them") {
   const auto [rank, size] = world();

@@ -1,9 +1,10 @@
 #pragma once
 /// Migration and rebalancing of a distributed run (docs/scaling.md):
 /// parallel::Balancer watches each rank's live work and its nodes'
-/// positions, and when the load has drifted (or nodes have flown out of
-/// their rank's region) it cuts the run anew at the nodes' current
-/// positions (parallel::rcb_live) and moves it there
+/// positions, and when the load has drifted (or nodes have flown into
+/// another rank's region) it cuts the run anew at the nodes' current
+/// positions (the bisection of parallel::rcb_live, from each rank's own
+/// rows) and, if the cut moves a node, moves the run there
 /// (Solver::gather_state + Solver::distribute). The run goes on bitwise
 /// as it would have, on any number of ranks.
 ///
@@ -34,9 +35,13 @@ struct BalanceOptions {
   /// and the imbalance has grown by 5 % since the last cut (a cut along
   /// whole lattice rows cannot always reach 1).
   double max_imbalance = 1.2;
-  /// [m] > 0: also rebalance when a node lies farther than this outside
-  /// the box its rank's nodes filled at the last cut (fragments that flew
-  /// into another rank's region); 0: positions never trigger.
+  /// [m] > 0: also rebalance when more nodes than right after the last
+  /// cut lie deeper than this inside the box of another rank's nodes
+  /// (their current positions, each side moved in by `escape`): fragments
+  /// that flew into another rank's region, whose contacts that rank would
+  /// otherwise read as ghosts. A part that moves or deforms as a whole, and
+  /// debris that flies off into free space, do not trigger. 0: positions
+  /// never trigger.
   double escape = 0.0;
   /// Work of one touching contact, in bond updates (rcb_live). The
   /// default is the kernels' cost ratio on one Zen 3 core, rounded down
@@ -51,7 +56,10 @@ struct BalanceReport {
   bool moved = false;          ///< the run was cut anew
   double imbalance = 1.0;      ///< heaviest rank's work over the mean, before
   double imbalance_after = 1.0;  ///< the same after the new cut (= imbalance when not moved)
-  long long escaped = 0;       ///< nodes farther than `escape` outside their rank's box
+  long long escaped = 0;       ///< nodes deeper than `escape` inside another rank's box (0: not measured)
+  long long escaped_at_cut = 0;  ///< the same right after the last cut (the baseline of `by_escape`)
+  bool by_escape = false;      ///< the escape trigger fired (escaped > escaped_at_cut)
+  bool by_drift = false;       ///< the load trigger fired (imbalance above max_imbalance and 5 % above the last cut's)
   long long nodes_moved = 0;   ///< nodes that changed rank
 };
 
@@ -70,49 +78,66 @@ class Balancer {
   /// Measures the ranks' work and (with `escape`) their nodes' positions,
   /// and cuts the run anew when either says so (collective: every rank of
   /// a distributed run, at the same step). Cost without a cut: one pass
-  /// over this rank's nodes and contact rows, one gather of a number per
-  /// rank and one integer reduction. The first check only records the
-  /// ranks' boxes and imbalance.
+  /// over every node's intact count, this rank's nodes and the contact
+  /// rows, one gather of a number and of a box per rank and one integer
+  /// reduction. The first check only records the ranks' imbalance and
+  /// escaped nodes.
   template <class S>
   BalanceReport check(S& s) {
     Communicator& comm = need_comm(s, "check");
     BalanceReport r;
     r.imbalance = r.imbalance_after = imbalance(s, comm);
-    if (m_box.empty()) {
-      record(s, r.imbalance);
+    if (!m_recorded) {
+      record(s, comm, r.imbalance);
+      r.escaped = r.escaped_at_cut = m_escaped;
       return r;
     }
-    if (m_o.escape > 0.0) {
-      std::int64_t out = escaped(s);
-      comm.allreduce_sum(std::span<std::int64_t>(&out, 1));
-      r.escaped = out;
-    }
-    if (r.escaped > 0 || (r.imbalance > m_o.max_imbalance && r.imbalance > 1.05 * m_base)) {
+    r.escaped_at_cut = m_escaped;
+    if (m_o.escape > 0.0) r.escaped = escaped(s, comm);
+    r.by_escape = r.escaped > m_escaped;
+    r.by_drift = r.imbalance > m_o.max_imbalance && r.imbalance > 1.05 * m_base;
+    if (r.by_escape || r.by_drift) {
       const BalanceReport c = rebalance(s);
       r.moved = c.moved;
       r.imbalance_after = c.imbalance_after;
       r.nodes_moved = c.nodes_moved;
+    } else {
+      // A part that deformed without a cut: the baseline follows it down,
+      // never up (only new escapes trigger).
+      m_escaped = std::min(m_escaped, r.escaped);
     }
     return r;
   }
 
-  /// Cuts the run anew at the current positions and live work, and moves
-  /// it there (collective). Cost: one gather of the whole state
-  /// (Solver::gather_state), the bisection, and the new halo plans.
+  /// Cuts the run anew at the current positions and live work (collective),
+  /// and moves it there if the cut moves a node. The cut is
+  /// parallel::rcb_live's, made from each rank's own lattice rows (or
+  /// nodes): their mean positions and live work, 4 numbers a row,
+  /// gathered. Cost: that gather and the bisection; when nodes move, one
+  /// gather of the whole state (Solver::gather_state) and the new halo
+  /// plans.
   template <class S>
   BalanceReport rebalance(S& s) {
     Communicator& comm = need_comm(s, "rebalance");
     BalanceReport r;
-    s.gather_state(true);
     const std::vector<double> w = detail::live_work(s, m_o.contact_weight);
-    const Partition p = rcb_live(s, comm.size(), std::span<const double>(w));
-    r.imbalance = imbalance_of(w, s.node_owner(), comm.size());
+    std::vector<double> gw;
+    const Partition p = cut(s, comm, w, gw);
     const auto old = s.node_owner();
+    const auto rows = s.node_rows();
+    std::vector<double> rank(std::size_t(comm.size()), 0.0);
+    for (std::size_t g = 0; g < gw.size(); ++g)
+      rank[std::size_t(old[rows.empty() ? g : std::size_t(rows[g])])] += gw[g];
+    r.imbalance = max_over_mean(rank);
     for (std::size_t i = 0; i < p.owner.size(); ++i) r.nodes_moved += p.owner[i] != old[i] ? 1 : 0;
     r.imbalance_after = p.imbalance();
     r.moved = r.nodes_moved > 0;
-    if (r.moved) s.distribute(p.owner, comm);
-    record(s, r.imbalance_after);
+    if (r.moved) {
+      s.gather_state(true);
+      s.distribute(p.owner, comm);
+    }
+    record(s, comm, r.imbalance_after);
+    r.escaped = r.escaped_at_cut = m_escaped;
     return r;
   }
 
@@ -127,10 +152,39 @@ class Balancer {
     return *s.communicator();
   }
 
-  static double imbalance_of(const std::vector<double>& w, std::span<const int> owner, int P) {
-    std::vector<double> rank(std::size_t(P), 0.0);
-    for (std::size_t i = 0; i < w.size(); ++i) rank[std::size_t(owner[i])] += w[i];
-    return max_over_mean(rank);
+  // parallel::rcb_live(s, P, w) without the whole state: each rank
+  // computes its own groups' (lattice rows', else nodes') centres and
+  // work, where they are current, with rcb_live's detail::group_centre,
+  // and one allgather gives every rank all of them. `gw` receives the
+  // groups' work.
+  template <class S>
+  static Partition cut(const S& s, Communicator& comm, const std::vector<double>& w, std::vector<double>& gw) {
+    const std::size_t n = s.num_nodes();
+    const auto rows = s.node_rows();
+    const auto owner = s.node_owner();
+    const std::size_t groups = rows.empty() ? n : rows.size() - 1;
+    auto first = [&](std::size_t g) { return rows.empty() ? g : std::size_t(rows[g]); };
+    std::vector<double> mine;
+    for (std::size_t g = 0; g < groups; ++g)
+      if (owner[first(g)] == comm.rank()) {
+        const auto c = detail::group_centre(s, std::span<const double>(w), g);
+        mine.insert(mine.end(), c.begin(), c.end());
+      }
+    std::vector<double> all;
+    std::vector<int> counts;
+    comm.allgather(mine, all, counts);
+    std::vector<std::size_t> at(counts.size(), 0);
+    for (std::size_t q = 1; q < counts.size(); ++q) at[q] = at[q - 1] + std::size_t(counts[q - 1]);
+    std::vector<double> x(groups), y(groups), z(groups);
+    gw.assign(groups, 0.0);
+    for (std::size_t g = 0; g < groups; ++g) {
+      std::size_t& c = at[std::size_t(owner[first(g)])];
+      x[g] = all[c], y[g] = all[c + 1], z[g] = all[c + 2], gw[g] = all[c + 3];
+      c += 4;
+    }
+    Partition p = rcb(x, y, z, gw, comm.size(), rcb_live_trim);
+    detail::groups_to_nodes(rows, n, p);
+    return p;
   }
 
   // Each rank's work from its own nodes (where it is current), gathered:
@@ -150,29 +204,50 @@ class Balancer {
   }
 
   template <class S>
-  void record(const S& s, double imb) {
+  void record(const S& s, Communicator& comm, double imb) {
+    m_recorded = true;
     m_base = imb;
-    m_box = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-             -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-    for_own(s, [&](const std::array<double, 3>& x) {
-      for (int c = 0; c < 3; ++c) {
-        m_box[std::size_t(c)] = std::min(m_box[std::size_t(c)], x[std::size_t(c)]);
-        m_box[std::size_t(c) + 3] = std::max(m_box[std::size_t(c) + 3], x[std::size_t(c)]);
-      }
-    });
+    m_escaped = m_o.escape > 0.0 ? escaped(s, comm) : 0;
   }
 
+  // Nodes of every rank deeper than `escape` inside another rank's box
+  // (the boxes of the ranks' nodes now; one gather of 6 numbers a rank,
+  // one integer reduction). Each rank tests its nodes against the boxes
+  // that reach its own only.
   template <class S>
-  std::int64_t escaped(const S& s) const {
-    std::int64_t out = 0;
-    const double e = m_o.escape;
+  long long escaped(const S& s, Communicator& comm) const {
+    const double inf = std::numeric_limits<double>::infinity();
+    std::array<double, 6> box{inf, inf, inf, -inf, -inf, -inf};  // lo x, y, z, hi x, y, z [m]
     for_own(s, [&](const std::array<double, 3>& x) {
-      bool o = false;
-      for (std::size_t c = 0; c < 3; ++c) o = o || x[c] < m_box[c] - e || x[c] > m_box[c + 3] + e;
-      out += o ? 1 : 0;
+      for (std::size_t c = 0; c < 3; ++c) box[c] = std::min(box[c], x[c]), box[c + 3] = std::max(box[c + 3], x[c]);
     });
-    return out;
+    std::vector<double> all;
+    std::vector<int> counts;
+    comm.allgather(box, all, counts);
+    const double e = m_o.escape;
+    std::vector<std::array<double, 6>> near;  // the others' boxes moved in by e, where they overlap this rank's
+    for (int q = 0; q < comm.size(); ++q) {
+      if (q == comm.rank() || counts[std::size_t(q)] != 6) continue;
+      std::array<double, 6> b;
+      bool reach = true;
+      for (std::size_t c = 0; c < 3; ++c) {
+        b[c] = all[6 * std::size_t(q) + c] + e;
+        b[c + 3] = all[6 * std::size_t(q) + c + 3] - e;
+        reach = reach && b[c] < b[c + 3] && b[c] < box[c + 3] && b[c + 3] > box[c];
+      }
+      if (reach) near.push_back(b);
+    }
+    std::int64_t out = 0;
+    if (!near.empty())
+      for_own(s, [&](const std::array<double, 3>& x) {
+        for (const auto& b : near)
+          if (x[0] > b[0] && x[0] < b[3] && x[1] > b[1] && x[1] < b[4] && x[2] > b[2] && x[2] < b[5]) {
+            ++out;
+            return;
+          }
+      });
+    comm.allreduce_sum(std::span<std::int64_t>(&out, 1));
+    return (long long)out;
   }
 
   template <class S, class F>
@@ -187,8 +262,9 @@ class Balancer {
   }
 
   BalanceOptions m_o;
-  std::vector<double> m_box;  // this rank's nodes' box at the last cut: lo x, y, z, hi x, y, z [m]
+  bool m_recorded = false;    // a check or cut has recorded the baseline
   double m_base = 1.0;        // the imbalance right after the last cut
+  long long m_escaped = 0;     // escaped nodes right after the last cut (lowered as parts deform)
 };
 
 }  // namespace pdem::parallel
