@@ -315,7 +315,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
     const auto cracked = std::count_if(crack_disp.begin(), crack_disp.end(), [](double d) { return std::isfinite(d); });
     phases.step(cracked == 0 ? 0 : std::size_t(cracked) < nb ? 1 : 2, s.num_nodes(), [&] { return s.contact_rebuilds(); },
                 [&] { s.step(); });
-    ranks().balance(s, k, o.run.rebalance_every, 2.0 * h);  // under mpirun
+    ranks().balance(s, k, o.run.rebalance_every, o.run.rebalance_escape * h, o.run.rebalance_cut == "always");  // under mpirun
     const double u = displacement();
     if (next_target < std::size(snapshot_displacements) && snapshot_displacements[next_target] <= o.travel + 1e-12 &&
         u >= snapshot_displacements[next_target] - 1e-12) {

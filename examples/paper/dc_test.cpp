@@ -308,7 +308,7 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
       return ck.stopped(s);
     }
     s.step();
-    ranks().balance(s, k, o.run.rebalance_every, 2.0 * h);  // under mpirun
+    ranks().balance(s, k, o.run.rebalance_every, o.run.rebalance_escape * h, o.run.rebalance_cut == "always");  // under mpirun
     const double eps = strain();
     if (next_target < std::size(snapshot_strains) && snapshot_strains[next_target] <= o.strain_max &&
         eps >= snapshot_strains[next_target]) {

@@ -61,6 +61,8 @@ struct RunOptions {
   std::string contact_updates = "rows";  ///< ContactConfig::row_updates: "rows" (true) or "full" (false)
   std::string out;              ///< output directory
   int rebalance_every = 1000;   ///< under mpirun: steps between load-balance checks (0: never); a cost knob
+  double rebalance_escape = 0.0;  ///< under mpirun: escape depth of those checks in spacings h (0: load only); a cost knob
+  std::string rebalance_cut = "auto";  ///< under mpirun: "auto" (the checks' triggers) or "always" (testing: every check cuts)
   MaterialOptions mat;
   bool dt_given = false, dt_safety_given = false;
 };
@@ -99,9 +101,17 @@ inline void add_common_options(Cli& cli, RunOptions& o, const std::string& rate_
              "list (a cost knob: results are bitwise the same)",
              {"rows", "full"});
   cli.integer("rebalance-every", o.rebalance_every,
-              "under mpirun: check the ranks' load every N steps and move the run to a new cut when it drifted or "
-              "fragments flew into other ranks' regions (0: never; a cost knob: results are bitwise the same)",
+              "under mpirun: check the ranks' load every N steps and move the run to a new cut when it drifted "
+              "(0: never; a cost knob: results are bitwise the same)",
               [](int n) { return n >= 0; }, "must be >= 0");
+  cli.number("rebalance-escape", o.rebalance_escape,
+             "under mpirun: those checks also cut anew when more nodes than after the last cut lie deeper than this "
+             "many spacings h inside another rank's box (0: never; a cost knob: results are bitwise the same)",
+             [](double v) { return v >= 0.0; }, "must be >= 0");
+  cli.choice("rebalance-cut", o.rebalance_cut,
+             "under mpirun: auto = those checks cut when a trigger fires; always = (testing) every check cuts anew "
+             "at the current positions and load (results are bitwise the same)",
+             {"auto", "always"});
   cli.choice("out", o.out, "output directory (created if missing)", {});
   cli.number("E", o.mat.E, "Young's modulus [Pa]", positive, "must be > 0");
   cli.number("sigma-u", o.mat.sigma_u, "tensile strength of the bond law [Pa] (s1 = sigma_u / E)", positive,
@@ -201,6 +211,8 @@ Json parameters_json(const RunOptions& o, const Law& law, double h, double dt, d
   p["threads"] = threads;
   p["ranks"] = ranks().size();  // MPI ranks (mpirun -np; 1 without)
   p["rebalance_every"] = o.rebalance_every;
+  p["rebalance_escape_h"] = o.rebalance_escape;
+  p["rebalance_cut"] = o.rebalance_cut;
   p["contact_skin"] = o.skin;
   p["contact_updates"] = o.contact_updates;
   p["E_Pa"] = o.mat.E;
@@ -271,7 +283,13 @@ Json run_summary(const std::string& scene, const std::string& status, int argc, 
   j["steps"] = s.step_count();
   j["steps_planned"] = steps_planned;
   j["contact_rebuilds"] = s.contact_rebuilds();  // of this process (a resumed run counts from the resume)
-  j["rebalance_cuts"] = ranks().rebalance_cuts();  // of this process, under mpirun (0 serially)
+  // Of this process, under mpirun (0 serially): the checks, the cuts that
+  // moved nodes, the checks whose escape or load trigger fired, and their cost.
+  const auto& bal = ranks().balance_counts();
+  j["rebalance_cuts"] = bal.cuts;
+  j["rebalance"] = Json{{"checks", bal.checks},       {"cuts", bal.cuts},
+                        {"by_escape", bal.by_escape}, {"by_drift", bal.by_drift},
+                        {"nodes_moved", bal.nodes_moved}, {"time_s", bal.seconds}};
   const RebuildCauses c = s.contact_rebuild_causes();
   j["contact_rebuild_causes"] = Json{{"requested", c.requested}, {"wall", c.wall}, {"new_candidate", c.new_candidate},
                                      {"moved", c.moved}, {"of_which_row_updates", c.row_updates}};

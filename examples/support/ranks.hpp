@@ -27,6 +27,7 @@
 #include <mpi.h>
 #endif
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -128,16 +129,31 @@ public:
   /// Under mpirun, at every `every`-th step (0: never): a
   /// parallel::Balancer check, which cuts the run anew (migration) when
   /// the ranks' live work drifted apart (the heaviest above 1.2 times the
-  /// mean) or nodes flew more than `escape` [m] outside their rank's box.
-  /// Collective; a no-op on one rank; the results do not change.
+  /// mean) or more nodes than after the last cut lie deeper than `escape`
+  /// [m] inside another rank's box; with `always`, every check cuts anew
+  /// (Balancer::rebalance: testing). Collective; a no-op on one rank; the
+  /// results do not change.
   template <class S>
-  void balance(S& s, long long step, long long every, double escape) {
+  void balance(S& s, long long step, long long every, double escape, bool always = false) {
     if (!distributed() || every <= 0 || step % every != 0) return;
+    const auto t0 = std::chrono::steady_clock::now();
     if (!m_balancer) m_balancer.emplace(parallel::BalanceOptions{.escape = escape});
-    if (m_balancer->check(s).moved) ++m_cuts;
+    const parallel::BalanceReport r = always ? m_balancer->rebalance(s) : m_balancer->check(s);
+    ++m_bal.checks;
+    m_bal.cuts += r.moved ? 1 : 0;
+    m_bal.by_escape += r.by_escape ? 1 : 0;
+    m_bal.by_drift += r.by_drift ? 1 : 0;
+    m_bal.nodes_moved += r.nodes_moved;
+    m_bal.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
+  /// What balance() saw and did in this process (all 0 serially).
+  struct BalanceCounts {
+    long long checks = 0, cuts = 0, by_escape = 0, by_drift = 0, nodes_moved = 0;
+    double seconds = 0.0;  ///< wall time of the checks and cuts (rank 0's)
+  };
+  const BalanceCounts& balance_counts() const noexcept { return m_bal; }
   /// Cuts balance() made in this process.
-  long long rebalance_cuts() const noexcept { return m_cuts; }
+  long long rebalance_cuts() const noexcept { return m_bal.cuts; }
 
   /// A failure on one rank: stop them all (the others would wait forever).
   [[noreturn]] void abort(int code) {
@@ -160,6 +176,7 @@ private:
       std::filesystem::remove_all(m_scratch, ec);
     }
 #ifdef PDEM_EXAMPLES_MPI
+    if (m_comm) std::fprintf(stderr, "COMM rank %d seconds %.2f p2p %.2f\n", m_rank, m_comm->seconds(), m_comm->exchange_seconds());
     m_comm.reset();
     int done = 0;
     MPI_Finalized(&done);
@@ -169,7 +186,7 @@ private:
   int m_rank = 0, m_size = 1;
   bool m_mpi = false;
   std::optional<parallel::Balancer> m_balancer;
-  long long m_cuts = 0;
+  BalanceCounts m_bal;
   std::filesystem::path m_scratch;
 #ifdef PDEM_EXAMPLES_MPI
   std::unique_ptr<mpi::Communicator> m_comm;

@@ -109,6 +109,8 @@ inline OptionValues common_option_values(const RunOptions& o) {
                      {"precision", o.precision},
                      {"threads", std::to_string(o.threads)},
                      {"rebalance-every", std::to_string(o.rebalance_every)},
+                     {"rebalance-escape", format_number(o.rebalance_escape)},
+                     {"rebalance-cut", o.rebalance_cut},
                      {"contact-skin", format_number(o.skin)},
                      {"contact-updates", o.contact_updates},
                      {"E", format_number(o.mat.E)},
@@ -142,8 +144,9 @@ inline std::string shell_quote(const std::string& s) {
 /// another value than the stored one is refused (UsageError naming it),
 /// except those that do not change the results: --threads (bitwise only
 /// with the same count), --checkpoint-every, --checkpoint-minutes,
-/// --stop-after-steps. `out` becomes DIR. `current()` lists the options'
-/// effective values after parsing. No-op without --resume.
+/// --stop-after-steps and the --rebalance-* options. `out` becomes DIR.
+/// `current()` lists the options' effective values after parsing. No-op
+/// without --resume.
 inline void resume_options(Cli& cli, const std::string& program, RestartOptions& r, std::string& out,
                            const std::function<OptionValues()>& current) {
   if (r.resume.empty()) return;
@@ -160,7 +163,7 @@ inline void resume_options(Cli& cli, const std::string& program, RestartOptions&
   auto is_given = [&](const std::string& n) { return std::find(given.begin(), given.end(), n) != given.end(); };
   auto changeable = [](const std::string& n) {
     return n == "threads" || n == "checkpoint-every" || n == "checkpoint-minutes" || n == "stop-after-steps" ||
-           n == "resume" || n == "rebalance-every";
+           n == "resume" || n == "rebalance-every" || n == "rebalance-escape" || n == "rebalance-cut";
   };
   OptionValues stored;
   for (const auto& [k, v] : rec.entries())

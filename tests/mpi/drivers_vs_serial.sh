@@ -19,12 +19,14 @@
 set -euo pipefail
 what=$1 work=$2 dc=$3 stack=$4
 shift 4
-# --rebalance-every 100: the ranks check their balance often (serially a
-# no-op), so that the stack's fragments move the cut; the files stay the same.
+# --rebalance-every 100 --rebalance-cut always: the ranks cut anew at the
+# current positions and load every 100 steps (serially a no-op), so that
+# nodes change rank in both drivers (the count is printed); the files stay
+# the same.
 threads=${PDEM_DRIVERS_THREADS:-1}
 [[ $what == serial ]] && threads=1
-dc_args=(--resolution 12 --strain-max 0.03 --threads "$threads" --rebalance-every 100)
-stack_args=(--resolution 12 --travel 0.006 --threads "$threads" --rebalance-every 100)
+dc_args=(--resolution 12 --strain-max 0.03 --threads "$threads" --rebalance-every 100 --rebalance-cut always)
+stack_args=(--resolution 12 --travel 0.006 --threads "$threads" --rebalance-every 100 --rebalance-cut always)
 
 if [[ $what == serial ]]; then
   rm -rf "$work"
@@ -56,7 +58,7 @@ same() {  # same NAME SERIAL_DIR DIST_DIR RANKS [THREADS [resumed]]
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 skip = {"wall_time_s", "setup_time_s", "cpu_time_s", "command", "ranks", "threads", "phase_costs",
-        "rebalance_cuts"}
+        "rebalance_cuts", "rebalance"}
 # A resumed run lists its contacts afresh at the checkpoint's positions
 # (serially too): its rebuild counts are its own.
 if sys.argv[6] == "resumed":
