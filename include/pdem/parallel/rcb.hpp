@@ -172,8 +172,8 @@ inline void rcb_split(const RcbInput& in, std::vector<std::size_t>& idx, std::si
 /// `parts` boxes of equal weight (see the file comment). With `trim` in
 /// (0, 0.5), each split chooses its axis by the box of the central
 /// 1 - 2 trim of the set's weight instead of the whole box: a few points
-/// far out (debris flown off a body) then do not turn the cut across the
-/// body. Throws pdem::InvalidArgument naming the parameter when the sizes
+/// far out (debris flown off a body) then do not turn the cut from across
+/// the body to along it. Throws pdem::InvalidArgument naming the parameter when the sizes
 /// differ, a weight or coordinate is not finite (or a weight not
 /// positive), parts < 1, trim is outside [0, 0.5), or there are fewer
 /// distinct positions than parts to cut between.
