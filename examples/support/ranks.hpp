@@ -176,7 +176,6 @@ private:
       std::filesystem::remove_all(m_scratch, ec);
     }
 #ifdef PDEM_EXAMPLES_MPI
-    if (m_comm) std::fprintf(stderr, "COMM rank %d seconds %.2f p2p %.2f\n", m_rank, m_comm->seconds(), m_comm->exchange_seconds());
     m_comm.reset();
     int done = 0;
     MPI_Finalized(&done);
