@@ -378,3 +378,28 @@ TEST_CASE("rcb across rows: no lattice row is split, and the parts weigh their b
     }
   }
 }
+
+// parallel::detail::live_work, the balancer's measure of a node's work
+// (docs/scaling.md, "Migration and rebalancing"): the lattice loop
+// evaluates a row's broken bonds as it does its intact ones (their force
+// is 0, their cost is not), so they count. Counting the intact bonds alone
+// (before session 22) made a cracked rank look lighter than it ran.
+TEST_CASE("live work: on the lattice a node's broken bonds are work as its intact ones are") {
+  pdem::SolverConfig cfg;
+  cfg.quiet = true;
+  const pdem::Horizon hz(h, cfg.m_ratio, cfg.partial_volume);
+  using Law = pdem::BilinearSoftening<double>;
+  pdem::Solver<Law> s(notched_bar(), make_law<Law>(hz), cfg);  // the pre-crack breaks bonds
+  REQUIRE_FALSE(s.node_rows().empty());                       // the lattice loop
+  s.step();
+  const auto& fam = s.families();
+  const std::vector<double> w = pdem::parallel::detail::live_work(s, 0.0);
+  long cracked = 0, wrong = 0;
+  for (std::size_t i = 0; i < s.num_nodes(); ++i) {
+    const auto bonds = fam.offsets[i + 1] - fam.offsets[i];
+    cracked += s.intact_bonds()[i] < bonds ? 1 : 0;
+    wrong += w[i] == 1.0 + double(bonds) ? 0 : 1;
+  }
+  CHECK(cracked > 0);
+  CHECK(wrong == 0);
+}

@@ -88,16 +88,26 @@ inline double central_extent(const RcbInput& in, const std::vector<std::size_t>&
   return hi - lo;
 }
 
-/// Each node's live work in bonds: 1 + its intact bonds + `contact_weight`
-/// times its touching contacts of the last evaluation (pair rows it heads,
-/// wall entries). Current for the nodes this rank owns (and for all after
+/// Each node's live work in bond updates: 1 + the bonds the bond loop
+/// evaluates for it + `contact_weight` times its touching contacts of the
+/// last evaluation (pair rows it heads, wall entries). The loop evaluates
+/// a broken bond as it does an intact one (its force is 0): on the
+/// lattice (node_rows() not empty) every bond of the row; off it, every
+/// bond of a node with an intact one (a node whose bonds are all broken
+/// is skipped). Until session 22 this counted the intact bonds alone, and
+/// a cracked rank looked lighter than it ran: crushable_stack's one cut
+/// on 2 ranks, from 1.075 to 1.002 by that count, made the steps after it
+/// slower. Current for the nodes this rank owns (and for all after
 /// Solver::gather_state()).
 template <class S>
 std::vector<double> live_work(const S& s, double contact_weight) {
   const std::size_t n = s.num_nodes();
   std::vector<double> w(n);
   const auto& intact = s.intact_bonds();
-  for (std::size_t i = 0; i < n; ++i) w[i] = 1.0 + double(intact[i]);
+  const auto& off = s.families().offsets;
+  const bool lattice = !s.node_rows().empty();
+  for (std::size_t i = 0; i < n; ++i)
+    w[i] = 1.0 + (lattice || intact[i] > 0 ? double(off[i + 1] - off[i]) : 0.0);
   if (contact_weight > 0.0)
     for (std::size_t r = 0; r < s.num_contact_rows(); ++r) {
       const std::size_t i = s.contact_row_key(r) % n;
@@ -271,9 +281,11 @@ inline constexpr double rcb_live_trim = 0.05;
 /// The bisection of a running distributed run (parallel::Balancer): the
 /// node groups of `s.node_rows()` (whole lattice rows, which a rank must
 /// keep whole; single nodes off the lattice), each at the mean of its
-/// nodes' current positions X + u and weighted by its live work: per node
-/// 1 + its intact bonds + `contact_weight` times its touching contacts
-/// (the pairs of which it is the first node, and its wall contacts).
+/// nodes' current positions X + u and weighted by its live work
+/// (detail::live_work): per node 1 + the bonds the loop evaluates (every
+/// bond on the lattice; off it, none once all are broken) +
+/// `contact_weight` times its touching contacts (the pairs of which it
+/// is the first node, and its wall contacts).
 /// Each split's axis is the longest side of the box that holds the
 /// central 90 % of the groups' work (rcb with trim = rcb_live_trim).
 /// Every rank must hold the whole state (Solver::gather_state()) so that
