@@ -307,6 +307,7 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
   ck.keep("next_target", next_target);
   Progress progress(5.0, 60.0);
   progress.restart(double(s.step_count()) / double(n_steps));
+  const bool cut_always = o.run.rebalance_cut == "always";  // --rebalance-cut (testing)
   for (long long k = s.step_count() + 1; k <= n_steps; ++k) {
     if (ck.before_step(s)) {  // SIGINT/SIGTERM, --stop-after-steps
       write_summary("stopped");
@@ -315,7 +316,8 @@ int run_stack(const StackOptions& o, Integ integ, int argc, const char* const* a
     const auto cracked = std::count_if(crack_disp.begin(), crack_disp.end(), [](double d) { return std::isfinite(d); });
     phases.step(cracked == 0 ? 0 : std::size_t(cracked) < nb ? 1 : 2, s.num_nodes(), [&] { return s.contact_rebuilds(); },
                 [&] { s.step(); });
-    ranks().balance(s, k, o.run.rebalance_every, o.run.rebalance_escape * h, o.run.rebalance_cut == "always");  // under mpirun
+    ranks().balance(s, k, o.run.rebalance_every, {.escape = o.run.rebalance_escape * h,
+                                                    .ghost_weight = o.run.rebalance_ghost_weight}, cut_always);
     const double u = displacement();
     if (next_target < std::size(snapshot_displacements) && snapshot_displacements[next_target] <= o.travel + 1e-12 &&
         u >= snapshot_displacements[next_target] - 1e-12) {

@@ -302,13 +302,15 @@ int run_dc(const DcOptions& o, Integ integ, int argc, const char* const* argv) {
   ck.keep("next_target", next_target);
   Progress progress(5.0, 60.0);
   progress.restart(double(s.step_count()) / double(n_steps));
+  const bool cut_always = o.run.rebalance_cut == "always";  // --rebalance-cut (testing)
   for (long long k = s.step_count() + 1; k <= n_steps; ++k) {
     if (ck.before_step(s)) {  // SIGINT/SIGTERM, --stop-after-steps
       write_summary("stopped");
       return ck.stopped(s);
     }
     s.step();
-    ranks().balance(s, k, o.run.rebalance_every, o.run.rebalance_escape * h, o.run.rebalance_cut == "always");  // under mpirun
+    ranks().balance(s, k, o.run.rebalance_every, {.escape = o.run.rebalance_escape * h,
+                                                    .ghost_weight = o.run.rebalance_ghost_weight}, cut_always);
     const double eps = strain();
     if (next_target < std::size(snapshot_strains) && snapshot_strains[next_target] <= o.strain_max &&
         eps >= snapshot_strains[next_target]) {

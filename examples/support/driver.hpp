@@ -62,6 +62,8 @@ struct RunOptions {
   std::string out;              ///< output directory
   int rebalance_every = 1000;   ///< under mpirun: steps between load-balance checks (0: never); a cost knob
   double rebalance_escape = 0.0;  ///< under mpirun: escape depth of those checks in spacings h (0: load only); a cost knob
+  /// under mpirun: a triggered cut is made only if it pays for its ghosts at this many bond updates a ghost (0: always)
+  double rebalance_ghost_weight = parallel::BalanceOptions{}.ghost_weight;
   std::string rebalance_cut = "auto";  ///< under mpirun: "auto" (the checks' triggers) or "always" (testing: every check cuts)
   MaterialOptions mat;
   bool dt_given = false, dt_safety_given = false;
@@ -107,6 +109,11 @@ inline void add_common_options(Cli& cli, RunOptions& o, const std::string& rate_
   cli.number("rebalance-escape", o.rebalance_escape,
              "under mpirun: those checks also cut anew when more nodes than after the last cut lie deeper than this "
              "many spacings h inside another rank's box (0: never; a cost knob: results are bitwise the same)",
+             [](double v) { return v >= 0.0; }, "must be >= 0");
+  cli.number("rebalance-ghost-weight", o.rebalance_ghost_weight,
+             "under mpirun: a cut those triggers call for is made only if it lowers the heaviest rank's work plus "
+             "this many bond updates a ghost by 5 % (0: every triggered cut is made; a cost knob: results are "
+             "bitwise the same)",
              [](double v) { return v >= 0.0; }, "must be >= 0");
   cli.choice("rebalance-cut", o.rebalance_cut,
              "under mpirun: auto = those checks cut when a trigger fires; always = (testing) every check cuts anew "
@@ -212,6 +219,7 @@ Json parameters_json(const RunOptions& o, const Law& law, double h, double dt, d
   p["ranks"] = ranks().size();  // MPI ranks (mpirun -np; 1 without)
   p["rebalance_every"] = o.rebalance_every;
   p["rebalance_escape_h"] = o.rebalance_escape;
+  p["rebalance_ghost_weight"] = o.rebalance_ghost_weight;
   p["rebalance_cut"] = o.rebalance_cut;
   p["contact_skin"] = o.skin;
   p["contact_updates"] = o.contact_updates;
@@ -284,12 +292,14 @@ Json run_summary(const std::string& scene, const std::string& status, int argc, 
   j["steps_planned"] = steps_planned;
   j["contact_rebuilds"] = s.contact_rebuilds();  // of this process (a resumed run counts from the resume)
   // Of this process, under mpirun (0 serially): the checks, the cuts that
-  // moved nodes, the checks whose escape or load trigger fired, and their cost.
+  // moved nodes, the checks whose escape or load trigger fired, those whose
+  // cut would not have paid for its ghosts, and their cost.
   const auto& bal = ranks().balance_counts();
   j["rebalance_cuts"] = bal.cuts;
   j["rebalance"] = Json{{"checks", bal.checks},       {"cuts", bal.cuts},
                         {"by_escape", bal.by_escape}, {"by_drift", bal.by_drift},
-                        {"nodes_moved", bal.nodes_moved}, {"time_s", bal.seconds}};
+                        {"declined", bal.declined},   {"nodes_moved", bal.nodes_moved},
+                        {"time_s", bal.seconds}};
   const RebuildCauses c = s.contact_rebuild_causes();
   j["contact_rebuild_causes"] = Json{{"requested", c.requested}, {"wall", c.wall}, {"new_candidate", c.new_candidate},
                                      {"moved", c.moved}, {"of_which_row_updates", c.row_updates}};

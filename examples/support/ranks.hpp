@@ -127,28 +127,31 @@ public:
   }
 
   /// Under mpirun, at every `every`-th step (0: never): a
-  /// parallel::Balancer check, which cuts the run anew (migration) when
-  /// the ranks' live work drifted apart (the heaviest above 1.2 times the
-  /// mean) or more nodes than after the last cut lie deeper than `escape`
-  /// [m] inside another rank's box; with `always`, every check cuts anew
+  /// parallel::Balancer check with options `opt` (made at the first call),
+  /// which cuts the run anew (migration) when the ranks' live work drifted
+  /// apart (the heaviest above 1.2 times the mean) or more nodes than
+  /// after the last cut lie deeper than `opt.escape` [m] inside another
+  /// rank's box, and (opt.ghost_weight > 0) the cut lowers the heaviest
+  /// rank's work plus ghosts by 5 %; with `always`, every check cuts anew
   /// (Balancer::rebalance: testing). Collective; a no-op on one rank; the
   /// results do not change.
   template <class S>
-  void balance(S& s, long long step, long long every, double escape, bool always = false) {
+  void balance(S& s, long long step, long long every, const parallel::BalanceOptions& opt, bool always = false) {
     if (!distributed() || every <= 0 || step % every != 0) return;
     const auto t0 = std::chrono::steady_clock::now();
-    if (!m_balancer) m_balancer.emplace(parallel::BalanceOptions{.escape = escape});
+    if (!m_balancer) m_balancer.emplace(opt);
     const parallel::BalanceReport r = always ? m_balancer->rebalance(s) : m_balancer->check(s);
     ++m_bal.checks;
     m_bal.cuts += r.moved ? 1 : 0;
     m_bal.by_escape += r.by_escape ? 1 : 0;
     m_bal.by_drift += r.by_drift ? 1 : 0;
+    m_bal.declined += r.declined ? 1 : 0;
     m_bal.nodes_moved += r.nodes_moved;
     m_bal.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   /// What balance() saw and did in this process (all 0 serially).
   struct BalanceCounts {
-    long long checks = 0, cuts = 0, by_escape = 0, by_drift = 0, nodes_moved = 0;
+    long long checks = 0, cuts = 0, by_escape = 0, by_drift = 0, declined = 0, nodes_moved = 0;
     double seconds = 0.0;  ///< wall time of the checks and cuts (rank 0's)
   };
   const BalanceCounts& balance_counts() const noexcept { return m_bal; }

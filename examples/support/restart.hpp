@@ -110,6 +110,7 @@ inline OptionValues common_option_values(const RunOptions& o) {
                      {"threads", std::to_string(o.threads)},
                      {"rebalance-every", std::to_string(o.rebalance_every)},
                      {"rebalance-escape", format_number(o.rebalance_escape)},
+                     {"rebalance-ghost-weight", format_number(o.rebalance_ghost_weight)},
                      {"rebalance-cut", o.rebalance_cut},
                      {"contact-skin", format_number(o.skin)},
                      {"contact-updates", o.contact_updates},
@@ -163,7 +164,7 @@ inline void resume_options(Cli& cli, const std::string& program, RestartOptions&
   auto is_given = [&](const std::string& n) { return std::find(given.begin(), given.end(), n) != given.end(); };
   auto changeable = [](const std::string& n) {
     return n == "threads" || n == "checkpoint-every" || n == "checkpoint-minutes" || n == "stop-after-steps" ||
-           n == "resume" || n == "rebalance-every" || n == "rebalance-escape" || n == "rebalance-cut";
+           n == "resume" || n.starts_with("rebalance-");
   };
   OptionValues stored;
   for (const auto& [k, v] : rec.entries())

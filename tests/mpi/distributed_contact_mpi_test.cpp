@@ -117,6 +117,13 @@ std::pair<int, int> world() {
   return {rank, size};
 }
 
+// v summed over the ranks.
+long long mpi_sum(pdem::parallel::Communicator& comm, long long v) {
+  std::int64_t a[1] = {v};
+  comm.allreduce_sum(a);
+  return (long long)a[0];
+}
+
 // A scratch directory every rank of the job shares: made by rank 0 when
 // all ranks have reached it, removed by rank 0 once all are done with it.
 struct SharedDir {
@@ -465,10 +472,15 @@ TEST_CASE("balancer: parts that move as a whole do not cut; nodes moved into ano
   S s = falling_blocks();
   pdem::mpi::Communicator comm(MPI_COMM_WORLD);
   s.distribute(pdem::parallel::rcb_across_rows(s, size).owner, comm);
-  pdem::parallel::Balancer balance({.max_imbalance = 1.2, .escape = 0.5 * h});
+  // `balance` cuts whenever a trigger fires; `priced` (the default
+  // ghost_weight) only when the cut lowers the heaviest rank's work plus ghosts.
+  pdem::parallel::Balancer balance({.max_imbalance = 1.2, .escape = 0.5 * h, .ghost_weight = 0.0});
+  pdem::parallel::Balancer priced({.max_imbalance = 1.2, .escape = 0.5 * h});
+  CHECK(priced.options().ghost_weight > 0.0);
   const pdem::parallel::BalanceReport first = balance.check(s);  // records the baseline
   CHECK_FALSE(first.moved);
   CHECK(first.escaped == 0);  // the bisection's boxes do not overlap
+  CHECK_FALSE(priced.check(s).moved);
   auto& st = s.state();
   const std::size_t n = s.num_nodes();
   // Every node 20 h up and 5 h aside, on every rank alike: each rank's
@@ -480,10 +492,26 @@ TEST_CASE("balancer: parts that move as a whole do not cut; nodes moved into ano
   CHECK_FALSE(still.by_escape);
   CHECK_FALSE(still.by_drift);
   CHECK_FALSE(still.moved);
+  CHECK_FALSE(priced.check(s).moved);
   // The upper block brought down into the lower one's place.
   for (std::size_t i = 0; i < n; ++i)
     if (st.X.z[i] > 8.3 * h) st.u.z[i] -= 8.6 * h;
   const std::vector<int> before(s.node_owner().begin(), s.node_owner().end());
+  // Priced: on 2 ranks each block is one rank's, with no bond across
+  // ranks and no touching contact (the touching contacts are the last
+  // evaluation's: the move took no step), and the work is balanced; the
+  // new cut splits both blocks' rows. It cannot pay, and is declined.
+  const pdem::parallel::BalanceReport no = priced.check(s);
+  if (rank == 0) MESSAGE("on " << size << " ranks, priced: modelled cost " << no.cost << " now, " << no.cost_after
+                                << " cut; declined " << no.declined);
+  CHECK(no.by_escape == (size > 1));
+  if (no.by_escape) CHECK(no.moved != no.declined);
+  if (no.declined) CHECK_FALSE(no.cost_after < 0.95 * no.cost);
+  if (size == 2) CHECK(no.declined);
+  if (!no.moved) CHECK(std::vector<int>(s.node_owner().begin(), s.node_owner().end()) == before);
+  // A declined cut is the new baseline: the same state does not ask again.
+  if (no.declined) CHECK_FALSE(priced.check(s).by_escape);
+  if (no.moved) s.redistribute(before);  // back, for `balance`'s turn
   const pdem::parallel::BalanceReport in = balance.check(s);
   if (rank == 0) MESSAGE("on " << size << " ranks: " << in.escaped << " nodes inside another rank's box, "
                                 << in.nodes_moved << " moved by the cut");
@@ -508,6 +536,103 @@ TEST_CASE("balancer: parts that move as a whole do not cut; nodes moved into ano
   CHECK(after.escaped_at_cut == after.escaped);
   CHECK_FALSE(after.by_escape);
   CHECK_FALSE(after.moved);
+  if (size == 1) return;
+  // Priced, a cut that pays: the rows dealt in turn, two of every size + 1
+  // to rank 0 (work 2 size / (size + 1) times the mean, and every row's
+  // neighbour rows on other ranks, the worst halo there is). The
+  // bisection is better balanced and has fewer ghosts: it is made, and
+  // the solver's own bond ghosts (its halo plan) drop.
+  const auto rows = s.node_rows();
+  std::vector<int> dealt(n);
+  for (std::size_t g = 0; g + 1 < rows.size(); ++g) {
+    const std::size_t t = g % std::size_t(size + 1);
+    for (auto i = rows[g]; i < rows[g + 1]; ++i) dealt[std::size_t(i)] = t < 2 ? 0 : int(t - 1);
+  }
+  s.redistribute(dealt);
+  const long long ghosts_dealt = mpi_sum(comm, (long long)s.bond_ghosts());
+  const pdem::parallel::BalanceReport pays = priced.check(s);
+  const long long ghosts_cut = mpi_sum(comm, (long long)s.bond_ghosts());
+  if (rank == 0) MESSAGE("on " << size << " ranks, priced, rows dealt in turn: imbalance " << pays.imbalance << " -> "
+                                << pays.imbalance_after << ", modelled cost " << pays.cost << " -> " << pays.cost_after
+                                << ", bond ghosts " << ghosts_dealt << " -> " << ghosts_cut);
+  CHECK(pays.by_drift);
+  CHECK_FALSE(pays.declined);
+  CHECK(pays.moved);
+  CHECK(pays.cost_after < 0.95 * pays.cost);
+  CHECK(ghosts_cut < ghosts_dealt);
+}
+
+TEST_CASE("balancer: with ghost_weight g a triggered cut is made only if it lowers the heaviest rank's work + g "
+          "ghosts by 5 %, with the ghosts of the solver's own halo plans") {
+  const auto [rank, size] = world();
+  CAPTURE(rank);
+  CAPTURE(size);
+  if (size != 2) return;  // the two layouts below are made for 2 ranks
+  S s = falling_blocks();
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  s.distribute(pdem::parallel::rcb_across_rows(s, size).owner, comm);
+  auto& st = s.state();
+  const std::size_t n = s.num_nodes();
+  // The upper block brought down into the lower one's place (no step:
+  // no touching contact, the ghosts are the bond rows' alone).
+  double z_low = 1e9;  // the upper block's lowest layer
+  for (std::size_t i = 0; i < n; ++i)
+    if (st.X.z[i] > 8.3 * h) st.u.z[i] -= 8.6 * h, z_low = std::min(z_low, double(st.X.z[i]));
+  // Each block one rank's: balanced, no bond across ranks. Layered: the
+  // upper block's lowest layer goes to the lower block's rank, with a
+  // plane of bonds across ranks, work 9 : 7.
+  std::vector<int> blocks(n), layered(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    blocks[i] = st.X.z[i] > 8.3 * h ? 1 : 0;
+    layered[i] = st.X.z[i] > z_low + 0.5 * h ? 1 : 0;
+  }
+  const double cw = pdem::parallel::BalanceOptions{}.contact_weight;
+  // Work and bond ghosts per rank, from the whole state and the solver's halo plan.
+  auto measure = [&](const std::vector<int>& owner, std::vector<double>& work, std::vector<double>& ghosts) {
+    s.redistribute(owner);
+    s.gather_state();
+    const std::vector<double> w = pdem::parallel::detail::live_work(s, cw);
+    work.assign(2, 0.0);
+    for (std::size_t i = 0; i < n; ++i) work[std::size_t(owner[i])] += w[i];
+    ghosts.assign(2, 0.0);
+    for (int q = 0; q < 2; ++q)
+      ghosts[std::size_t(q)] = double(mpi_sum(comm, q == rank ? (long long)s.bond_ghosts() : 0));
+  };
+  std::vector<double> wl, gl, wc, gc, wb, gb;
+  measure(layered, wl, gl);
+  s.gather_state();
+  const pdem::parallel::Partition cut = pdem::parallel::rcb_live(s, size, cw);  // what the balancer will cut
+  measure(cut.owner, wc, gc);
+  measure(blocks, wb, gb);
+  CHECK(gb[0] + gb[1] == 0.0);
+  CHECK(gc[0] + gc[1] > gl[0] + gl[1]);  // the balanced cut splits both blocks
+  auto cost = [](const std::vector<double>& w, const std::vector<double>& g, double gw) {
+    return std::max(w[0] + gw * g[0], w[1] + gw * g[1]) * 2.0 / (w[0] + w[1]);
+  };
+  int made = 0, declined = 0;
+  for (double gw : {0.5, 2.0, 5.0, 10.0, 20.0, 40.0, 80.0}) {
+    CAPTURE(gw);
+    const bool pays = cost(wc, gc, gw) < 0.95 * cost(wl, gl, gw);
+    pdem::parallel::Balancer b({.max_imbalance = 1.0, .ghost_weight = gw});
+    s.redistribute(blocks);
+    CHECK_FALSE(b.check(s).moved);  // records the baseline: balanced
+    s.redistribute(layered);
+    const pdem::parallel::BalanceReport r = b.check(s);
+    CHECK(r.by_drift);
+    CHECK(r.cost == doctest::Approx(cost(wl, gl, gw)).epsilon(1e-9));
+    CHECK(r.cost_after == doctest::Approx(cost(wc, gc, gw)).epsilon(1e-9));
+    CHECK(r.moved == pays);
+    CHECK(r.declined == !pays);
+    if (r.moved) CHECK(std::vector<int>(s.node_owner().begin(), s.node_owner().end()) == cut.owner);
+    made += r.moved ? 1 : 0;
+    declined += r.declined ? 1 : 0;
+  }
+  if (rank == 0)
+    MESSAGE("work 9 : 7 with " << gl[0] << " + " << gl[1] << " bond ghosts against balanced with " << gc[0] << " + "
+                               << gc[1] << ": " << made << " weights cut, " << declined << " declined");
+  CHECK(made > 0);
+  CHECK(declined > 0);
+  CHECK_THROWS_AS(pdem::parallel::Balancer({.ghost_weight = -1.0}), pdem::InvalidArgument);
 }
 
 TEST_CASE("VTU pieces: each rank writes its own nodes, bitwise the serial run's VTU of those nodes, and rank 0 "

@@ -4,9 +4,11 @@
 /// positions, and when the load has drifted (or nodes have flown into
 /// another rank's region) it cuts the run anew at the nodes' current
 /// positions (the bisection of parallel::rcb_live, from each rank's own
-/// rows) and, if the cut moves a node, moves the run there
-/// (Solver::gather_state + Solver::distribute). The run goes on bitwise
-/// as it would have, on any number of ranks.
+/// rows) if that cut lowers the modelled cost of the heaviest rank, its
+/// work plus its ghosts (BalanceOptions::ghost_weight), and, if the cut
+/// moves a node, moves the run there (Solver::gather_state +
+/// Solver::distribute). The run goes on bitwise as it would have, on any
+/// number of ranks.
 ///
 /// @code
 /// pdem::parallel::Balancer balance({.max_imbalance = 1.2, .escape = 2 * h});
@@ -25,6 +27,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -49,6 +52,17 @@ struct BalanceOptions {
   /// (4.8e6 particle-steps/s, 5.6 pairs a sphere), the bond loop 2.8e8 to
   /// 4e8 bond updates/s.
   double contact_weight = 10.0;
+  /// Cost of one ghost a step, in bond updates: a node a rank receives for
+  /// its bond rows, or a touching contact between two ranks' nodes (each
+  /// rank counts one). > 0: a cut that a trigger calls for is made only if
+  /// it lowers the heaviest rank's modelled cost, work + ghost_weight x
+  /// ghosts, by more than 5 %; otherwise the check declines it and takes
+  /// the present state as its new baseline. 0: every triggered cut is made.
+  /// The default is an order of magnitude from a measurement
+  /// (docs/scaling.md, "Session 22"): crushable_stack's cuts on 2 ranks
+  /// (Zen 5) cost 0.28 ms a step for 4,000-5,000 more ghosts a rank,
+  /// 55-70 ns a ghost, about 20 bond updates at the loop's 3 ns.
+  double ghost_weight = 20.0;
 };
 
 /// What a Balancer check saw and did (the same on every rank).
@@ -60,6 +74,11 @@ struct BalanceReport {
   long long escaped_at_cut = 0;  ///< the same right after the last cut (the baseline of `by_escape`)
   bool by_escape = false;      ///< the escape trigger fired (escaped > escaped_at_cut)
   bool by_drift = false;       ///< the load trigger fired (imbalance above max_imbalance and 5 % above the last cut's)
+  bool declined = false;       ///< a trigger fired, but the cut would not have paid (ghost_weight)
+  /// Heaviest rank's modelled cost (work + ghost_weight x ghosts) over the
+  /// mean work, now and with the new cut (0: not evaluated; with
+  /// ghost_weight > 0, when a trigger fired).
+  double cost = 0.0, cost_after = 0.0;
   long long nodes_moved = 0;   ///< nodes that changed rank
 };
 
@@ -73,20 +92,27 @@ class Balancer {
     if (!(std::isfinite(o.contact_weight) && o.contact_weight >= 0.0))
       throw InvalidArgument("BalanceOptions::contact_weight", std::to_string(o.contact_weight),
                             "must be finite and >= 0");
+    if (!(std::isfinite(o.ghost_weight) && o.ghost_weight >= 0.0))
+      throw InvalidArgument("BalanceOptions::ghost_weight", std::to_string(o.ghost_weight), "must be finite and >= 0");
   }
 
   /// Measures the ranks' work and (with `escape`) their nodes' positions,
-  /// and cuts the run anew when either says so (collective: every rank of
-  /// a distributed run, at the same step). Cost without a cut: one pass
-  /// over every node's intact count, this rank's nodes and the contact
-  /// rows, one gather of a number and of a box per rank and one integer
-  /// reduction. The first check only records the ranks' imbalance and
-  /// escaped nodes.
+  /// and cuts the run anew when either says so and (with ghost_weight) the
+  /// cut pays (collective: every rank of a distributed run, at the same
+  /// step). Cost without a trigger: one pass over every node's intact
+  /// count, this rank's nodes and the contact rows, one gather of a number
+  /// and of a box per rank and one integer reduction. A trigger adds the
+  /// cut (a gather of 4 numbers a row) and the ghost counts of both
+  /// decompositions (this rank's bond rows and touching contacts, one
+  /// reduction of a number a rank each). The first check only records the
+  /// ranks' imbalance and escaped nodes.
   template <class S>
   BalanceReport check(S& s) {
     Communicator& comm = need_comm(s, "check");
     BalanceReport r;
-    r.imbalance = r.imbalance_after = imbalance(s, comm);
+    const std::vector<double> w = detail::live_work(s, m_o.contact_weight);
+    const std::vector<double> work = rank_work(s, comm, w);
+    r.imbalance = r.imbalance_after = max_over_mean(work);
     if (!m_recorded) {
       record(s, comm, r.imbalance);
       r.escaped = r.escaped_at_cut = m_escaped;
@@ -96,23 +122,33 @@ class Balancer {
     if (m_o.escape > 0.0) r.escaped = escaped(s, comm);
     r.by_escape = r.escaped > m_escaped;
     r.by_drift = r.imbalance > m_o.max_imbalance && r.imbalance > 1.05 * m_base;
-    if (r.by_escape || r.by_drift) {
-      const BalanceReport c = rebalance(s);
-      r.moved = c.moved;
-      r.imbalance_after = c.imbalance_after;
-      r.nodes_moved = c.nodes_moved;
-    } else {
+    if (!r.by_escape && !r.by_drift) {
       // A part that deformed without a cut: the baseline follows it down,
       // never up (only new escapes trigger).
       m_escaped = std::min(m_escaped, r.escaped);
+      return r;
     }
+    const Partition p = cut(s, comm, w);
+    if (m_o.ghost_weight > 0.0) {
+      r.cost = modelled_cost(s, comm, s.node_owner(), work);
+      r.cost_after = modelled_cost(s, comm, p.owner, p.weight);
+      if (!(r.cost_after < 0.95 * r.cost)) {
+        // Not worth its ghosts: the present state is the new baseline, so
+        // that only a further drift or new escapes ask again.
+        r.declined = true;
+        m_base = r.imbalance;
+        m_escaped = r.escaped;
+        return r;
+      }
+    }
+    move_to(s, comm, p, r);
     return r;
   }
 
   /// Cuts the run anew at the current positions and live work (collective),
-  /// and moves it there if the cut moves a node. The cut is
-  /// parallel::rcb_live's, made from each rank's own lattice rows (or
-  /// nodes): their mean positions and live work, 4 numbers a row,
+  /// and moves it there if the cut moves a node, whatever it costs. The
+  /// cut is parallel::rcb_live's, made from each rank's own lattice rows
+  /// (or nodes): their mean positions and live work, 4 numbers a row,
   /// gathered. Cost: that gather and the bisection; when nodes move, one
   /// gather of the whole state (Solver::gather_state) and the new halo
   /// plans.
@@ -121,22 +157,8 @@ class Balancer {
     Communicator& comm = need_comm(s, "rebalance");
     BalanceReport r;
     const std::vector<double> w = detail::live_work(s, m_o.contact_weight);
-    std::vector<double> gw;
-    const Partition p = cut(s, comm, w, gw);
-    const auto old = s.node_owner();
-    const auto rows = s.node_rows();
-    std::vector<double> rank(std::size_t(comm.size()), 0.0);
-    for (std::size_t g = 0; g < gw.size(); ++g)
-      rank[std::size_t(old[rows.empty() ? g : std::size_t(rows[g])])] += gw[g];
-    r.imbalance = max_over_mean(rank);
-    for (std::size_t i = 0; i < p.owner.size(); ++i) r.nodes_moved += p.owner[i] != old[i] ? 1 : 0;
-    r.imbalance_after = p.imbalance();
-    r.moved = r.nodes_moved > 0;
-    if (r.moved) {
-      s.gather_state(true);
-      s.distribute(p.owner, comm);
-    }
-    record(s, comm, r.imbalance_after);
+    r.imbalance = max_over_mean(rank_work(s, comm, w));
+    move_to(s, comm, cut(s, comm, w), r);
     r.escaped = r.escaped_at_cut = m_escaped;
     return r;
   }
@@ -152,21 +174,35 @@ class Balancer {
     return *s.communicator();
   }
 
+  // The run moved to the cut p (if p moves a node), and the baselines
+  // recorded there.
+  template <class S>
+  void move_to(S& s, Communicator& comm, const Partition& p, BalanceReport& r) {
+    const auto old = s.node_owner();
+    for (std::size_t i = 0; i < p.owner.size(); ++i) r.nodes_moved += p.owner[i] != old[i] ? 1 : 0;
+    r.imbalance_after = p.imbalance();
+    r.moved = r.nodes_moved > 0;
+    if (r.moved) {
+      s.gather_state(true);
+      s.distribute(p.owner, comm);
+    }
+    record(s, comm, r.imbalance_after);
+  }
+
   // parallel::rcb_live(s, P, w) without the whole state: each rank
   // computes its own groups' (lattice rows', else nodes') centres and
   // work, where they are current, with rcb_live's detail::group_centre,
-  // and one allgather gives every rank all of them. `gw` receives the
-  // groups' work.
+  // and one allgather gives every rank all of them.
   template <class S>
-  static Partition cut(const S& s, Communicator& comm, const std::vector<double>& w, std::vector<double>& gw) {
+  static Partition cut(const S& s, Communicator& comm, const std::vector<double>& w) {
     const std::size_t n = s.num_nodes();
     const auto rows = s.node_rows();
     const auto owner = s.node_owner();
     const std::size_t groups = rows.empty() ? n : rows.size() - 1;
-    auto first = [&](std::size_t g) { return rows.empty() ? g : std::size_t(rows[g]); };
+    auto rank_of = [&](std::size_t g) { return owner[detail::group_range(rows, g)[0]]; };
     std::vector<double> mine;
     for (std::size_t g = 0; g < groups; ++g)
-      if (owner[first(g)] == comm.rank()) {
+      if (rank_of(g) == comm.rank()) {
         const auto c = detail::group_centre(s, std::span<const double>(w), g);
         mine.insert(mine.end(), c.begin(), c.end());
       }
@@ -175,10 +211,9 @@ class Balancer {
     comm.allgather(mine, all, counts);
     std::vector<std::size_t> at(counts.size(), 0);
     for (std::size_t q = 1; q < counts.size(); ++q) at[q] = at[q - 1] + std::size_t(counts[q - 1]);
-    std::vector<double> x(groups), y(groups), z(groups);
-    gw.assign(groups, 0.0);
+    std::vector<double> x(groups), y(groups), z(groups), gw(groups);
     for (std::size_t g = 0; g < groups; ++g) {
-      std::size_t& c = at[std::size_t(owner[first(g)])];
+      std::size_t& c = at[std::size_t(rank_of(g))];
       x[g] = all[c], y[g] = all[c + 1], z[g] = all[c + 2], gw[g] = all[c + 3];
       c += 4;
     }
@@ -188,10 +223,9 @@ class Balancer {
   }
 
   // Each rank's work from its own nodes (where it is current), gathered:
-  // every rank computes the same value from the same numbers.
+  // every rank computes the same values from the same numbers.
   template <class S>
-  double imbalance(const S& s, Communicator& comm) {
-    const std::vector<double> w = detail::live_work(s, m_o.contact_weight);
+  static std::vector<double> rank_work(const S& s, Communicator& comm, const std::vector<double>& w) {
     const auto owner = s.node_owner();
     const int me = comm.rank();
     double mine = 0.0;
@@ -200,7 +234,45 @@ class Balancer {
     std::vector<double> all;
     std::vector<int> counts;
     comm.allgather(std::span<const double>(&mine, 1), all, counts);
-    return max_over_mean(all);
+    return all;
+  }
+
+  // The heaviest rank's work + ghost_weight x ghosts over the mean work,
+  // were the run cut by `owner` (the ranks' work under it: `work`). A
+  // rank's ghosts: the other ranks' bond neighbours of its nodes (as
+  // parallel::bond_halo counts them), and its touching contacts with
+  // another rank's nodes. Each rank counts the bond ghosts of the rows
+  // `owner` gives it (the families are every rank's), and the touching
+  // contacts of the rows it holds now (where they are current); one
+  // integer reduction of a number a rank.
+  template <class S>
+  double modelled_cost(const S& s, Communicator& comm, std::span<const int> owner, std::span<const double> work) const {
+    const std::size_t n = s.num_nodes(), P = std::size_t(comm.size());
+    const int me = comm.rank();
+    const auto now = s.node_owner();
+    const auto& fam = s.families();
+    std::vector<std::int64_t> ghosts(P, 0);
+    std::vector<std::uint8_t> seen(n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      if (owner[i] == me)
+        for (index_t j : fam.row(i))
+          if (owner[std::size_t(j)] != me && !seen[std::size_t(j)]) seen[std::size_t(j)] = 1, ++ghosts[std::size_t(me)];
+    for (std::size_t row = 0; row < s.num_contact_rows(); ++row) {
+      if (now[s.contact_row_key(row) % n] != me) continue;
+      s.visit_contact_row(row, [&](const auto&, auto, auto, const auto&, const auto&, const auto&, const auto&,
+                                   index_t i, index_t j) {
+        if (j < 0) return;  // a wall
+        const int a = owner[std::size_t(i)], b = owner[std::size_t(j)];
+        if (a != b) ++ghosts[std::size_t(a)], ++ghosts[std::size_t(b)];
+      });
+    }
+    comm.allreduce_sum(std::span<std::int64_t>(ghosts));
+    double total = 0.0, worst = 0.0;
+    for (std::size_t q = 0; q < P; ++q) {
+      total += work[q];
+      worst = std::max(worst, work[q] + m_o.ghost_weight * double(ghosts[q]));
+    }
+    return total > 0.0 ? worst * double(P) / total : 1.0;
   }
 
   template <class S>

@@ -239,13 +239,19 @@ Partition rcb_across_rows(const S& s, int parts) {
 
 namespace detail {
 
-/// Group g of `s.node_rows()` (a whole lattice row; node g off the
-/// lattice): the mean of its nodes' current positions X + u [m] and the
-/// sum of their work `w`, as x, y, z, work.
+/// The nodes [first, last) of group g of `rows` (Solver::node_rows(): a
+/// whole lattice row; node g alone when `rows` is empty).
+inline std::array<std::size_t, 2> group_range(std::span<const index_t> rows, std::size_t g) {
+  if (rows.empty()) return {g, g + 1};
+  return {std::size_t(rows[g]), std::size_t(rows[g + 1])};
+}
+
+/// Group g of `s.node_rows()` (detail::group_range): the mean of its
+/// nodes' current positions X + u [m] and the sum of their work `w`, as
+/// x, y, z, work.
 template <class S>
 std::array<double, 4> group_centre(const S& s, std::span<const double> w, std::size_t g) {
-  const auto rows = s.node_rows();
-  const std::size_t a = rows.empty() ? g : std::size_t(rows[g]), b = rows.empty() ? g + 1 : std::size_t(rows[g + 1]);
+  const auto [a, b] = group_range(s.node_rows(), g);
   const auto& st = s.state();
   std::array<double, 4> c{0.0, 0.0, 0.0, 0.0};
   for (std::size_t i = a; i < b; ++i) {
