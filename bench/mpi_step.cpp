@@ -18,7 +18,7 @@
 //
 //   pdem_mpi_step: ranks=R threads=T contact=0|1 energy=0|1 nodes=N bonds=B steps=S s_per_step=...
 //     comm_s_per_step=... p2p_s_per_step=... bytes_per_step_per_rank=... rows_evaluated=... imbalance=...
-//     rebalance_s=... rebalance_moved=...
+//     rebalance_s=... rebalance_moved=... stripes=0|1 bond_ghosts_per_rank=...
 //
 // s_per_step is the slowest rank's wall time per step; comm_s_per_step the
 // slowest rank's time in the exchanges and collectives (waiting included),
@@ -29,16 +29,21 @@
 // rebalance_s the slowest rank's time for one parallel::Balancer::rebalance
 // after the steps (--contact on 2 ranks or more; rebalance_moved the nodes
 // that changed rank); rows_evaluated the bond rows every rank evaluates together, over the
-// disc's rows (1 = no row twice).
+// disc's rows (1 = no row twice). --stripes deals the lattice rows to the
+// ranks in turn instead of bisecting (balanced, but every row's neighbour
+// rows are other ranks': nearly every node a ghost), which prices a ghost:
+// the difference in s_per_step over the difference in bond_ghosts_per_rank
+// (docs/scaling.md, "Session 22").
 //
 //   OMP_NUM_THREADS=2 build/bench/pdem_mpi_step --per-D 64 --steps 40 [--contact]
-//   OMP_NUM_THREADS=1 mpirun -np 2 build/bench/pdem_mpi_step --per-D 64 --steps 40 [--contact]
+//   OMP_NUM_THREADS=1 mpirun -np 2 build/bench/pdem_mpi_step --per-D 64 --steps 40 [--contact] [--stripes]
 #include <pdem/mpi/communicator.hpp>
 #include <pdem/mpi/halo_exchange.hpp>
 #include <pdem/pdem.hpp>
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,13 +58,13 @@ namespace {
 constexpr double kD = 0.05, kT = 0.025;
 
 [[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr, "pdem_mpi_step: %s\nusage: pdem_mpi_step [--per-D N] [--steps S] [--contact [--energy]]\n", why.c_str());
+  std::fprintf(stderr, "pdem_mpi_step: %s\nusage: pdem_mpi_step [--per-D N] [--steps S] [--contact [--energy]] [--stripes]\n", why.c_str());
   MPI_Abort(MPI_COMM_WORLD, 2);
   std::exit(2);
 }
 
 template <class S>
-void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
+void run(S& s, const pdem::Scene& scene, bool contact, bool stripes, int steps, int threads) {
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -71,11 +76,23 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
   const auto& x = s.state().X.x;
   const auto& y = s.state().X.y;
   const auto& z = s.state().X.z;
-  const auto part = pdem::parallel::rcb_across_rows(s, size);
+  pdem::parallel::Partition part = pdem::parallel::rcb_across_rows(s, size);
+  if (stripes) {  // row g to rank g mod size
+    const auto rows = s.node_rows();
+    if (rows.empty()) usage("--stripes needs the lattice bond loop (whole rows)");
+    std::fill(part.weight.begin(), part.weight.end(), 0.0);
+    for (std::size_t g = 0; g + 1 < rows.size(); ++g)
+      for (auto i = rows[g]; i < rows[g + 1]; ++i) {
+        const int r = int(g % std::size_t(size));
+        part.owner[std::size_t(i)] = r;
+        part.weight[std::size_t(r)] += double(std::max<pdem::offset_t>(1, fam.offsets[i + 1] - fam.offsets[i]));
+      }
+  }
   // Bond-only runs exchange the bond ghosts here (HaloExchange); contact
   // runs leave every exchange to distribute()'s Communicator.
   std::optional<pdem::mpi::HaloExchange> ex;
-  if (!contact) ex.emplace(pdem::parallel::bond_halo(fam, part.owner, size), rank, MPI_COMM_WORLD);
+  const pdem::parallel::HaloPlan plan = pdem::parallel::bond_halo(fam, part.owner, size);
+  if (!contact) ex.emplace(plan, rank, MPI_COMM_WORLD);
   pdem::mpi::Communicator comm(MPI_COMM_WORLD);
   std::vector<std::uint8_t> own(n);
   for (std::size_t i = 0; i < n; ++i) own[i] = part.owner[i] == rank ? 1 : 0;
@@ -141,9 +158,10 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
     std::printf(
         "pdem_mpi_step: ranks=%d threads=%d contact=%d energy=%d nodes=%zu bonds=%zu steps=%d s_per_step=%.6f "
         "comm_s_per_step=%.6f p2p_s_per_step=%.6f bytes_per_step_per_rank=%.0f rows_evaluated=%.4f "
-        "imbalance=%.4f rebalance_s=%.4f rebalance_moved=%lld\n",
+        "imbalance=%.4f rebalance_s=%.4f rebalance_moved=%lld stripes=%d bond_ghosts_per_rank=%.0f\n",
         size, threads, contact ? 1 : 0, s.config().energy_account ? 1 : 0, n, s.num_bonds(), steps, sec_max / steps, comm_max / steps, p2p_max / steps,
-        bytes_sum / steps / size, double(rows_sum) / double(rows), part.imbalance(), rebalance_max, moved);
+        bytes_sum / steps / size, double(rows_sum) / double(rows), part.imbalance(), rebalance_max, moved,
+        stripes ? 1 : 0, double(plan.total_ghosts()) / size);
 }
 
 }  // namespace
@@ -151,11 +169,11 @@ void run(S& s, const pdem::Scene& scene, bool contact, int steps, int threads) {
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int per_d = 64, steps = 40;
-  bool contact = false, energy = false;
+  bool contact = false, energy = false, stripes = false;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
-    if (k == "--contact" || k == "--energy") {
-      (k == "--contact" ? contact : energy) = true;
+    if (k == "--contact" || k == "--energy" || k == "--stripes") {
+      (k == "--contact" ? contact : k == "--energy" ? energy : stripes) = true;
       continue;
     }
     if (a + 1 >= argc) usage("missing value after " + k);
@@ -179,7 +197,7 @@ int main(int argc, char** argv) {
   const Law law = Law::from_material(4.5e6, 12.0, hz);
   if (!contact) {
     pdem::Solver<Law> s(scene, law, cfg);
-    run(s, scene, false, steps, threads);
+    run(s, scene, false, stripes, steps, threads);
   } else {
     // The paper's 15 mm pre-crack at 45 degrees through the thickness, and
     // the platens tangent to the disc.
@@ -191,7 +209,7 @@ int main(int argc, char** argv) {
                           .velocity = pdem::Vec3d(0, 0, 0.05), .friction = 0.5, .name = "lower"});
     s.add_wall(pdem::Wall{.point = pdem::Vec3d(0, 0, b.hi.z() + 0.5 * h), .normal = pdem::Vec3d(0, 0, -1),
                           .velocity = pdem::Vec3d::Zero(), .friction = 0.5, .name = "upper"});
-    run(s, scene, true, steps, threads);
+    run(s, scene, true, stripes, steps, threads);
   }
   MPI_Finalize();
   return 0;

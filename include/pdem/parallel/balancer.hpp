@@ -61,7 +61,8 @@ struct BalanceOptions {
   /// The default is an order of magnitude from a measurement
   /// (docs/scaling.md, "Session 22"): crushable_stack's cuts on 2 ranks
   /// (Zen 5) cost 0.28 ms a step for 4,000-5,000 more ghosts a rank,
-  /// 55-70 ns a ghost, about 20 bond updates at the loop's 3 ns.
+  /// 55-70 ns a ghost, about 20 bond updates at the loop's 3 ns; DC's rows
+  /// dealt in turn (pdem_mpi_step --stripes) price a bond ghost at 8-30.
   double ghost_weight = 20.0;
 };
 
