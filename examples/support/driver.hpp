@@ -109,12 +109,12 @@ inline void add_common_options(Cli& cli, RunOptions& o, const std::string& rate_
   cli.number("rebalance-escape", o.rebalance_escape,
              "under mpirun: those checks also cut anew when more nodes than after the last cut lie deeper than this "
              "many spacings h inside another rank's box (0: never; a cost knob: results are bitwise the same)",
-             [](double v) { return v >= 0.0; }, "must be >= 0");
+             non_negative, "must be >= 0");
   cli.number("rebalance-ghost-weight", o.rebalance_ghost_weight,
              "under mpirun: a cut those triggers call for is made only if it lowers the heaviest rank's work plus "
              "this many bond updates a ghost by 5 % (0: every triggered cut is made; a cost knob: results are "
              "bitwise the same)",
-             [](double v) { return v >= 0.0; }, "must be >= 0");
+             non_negative, "must be >= 0");
   cli.choice("rebalance-cut", o.rebalance_cut,
              "under mpirun: auto = those checks cut when a trigger fires; always = (testing) every check cuts anew "
              "at the current positions and load (results are bitwise the same)",

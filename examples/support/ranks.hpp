@@ -155,8 +155,6 @@ public:
     double seconds = 0.0;  ///< wall time of the checks and cuts (rank 0's)
   };
   const BalanceCounts& balance_counts() const noexcept { return m_bal; }
-  /// Cuts balance() made in this process.
-  long long rebalance_cuts() const noexcept { return m_bal.cuts; }
 
   /// A failure on one rank: stop them all (the others would wait forever).
   [[noreturn]] void abort(int code) {
