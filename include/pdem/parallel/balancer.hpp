@@ -199,7 +199,7 @@ class Balancer {
     const std::size_t n = s.num_nodes();
     const auto rows = s.node_rows();
     const auto owner = s.node_owner();
-    const std::size_t groups = rows.empty() ? n : rows.size() - 1;
+    const std::size_t groups = detail::group_count(rows, n);
     auto rank_of = [&](std::size_t g) { return owner[detail::group_range(rows, g)[0]]; };
     std::vector<double> mine;
     for (std::size_t g = 0; g < groups; ++g)

@@ -245,6 +245,10 @@ inline std::array<std::size_t, 2> group_range(std::span<const index_t> rows, std
   if (rows.empty()) return {g, g + 1};
   return {std::size_t(rows[g]), std::size_t(rows[g + 1])};
 }
+/// The number of groups of `rows` among n nodes (group_range).
+inline std::size_t group_count(std::span<const index_t> rows, std::size_t n) {
+  return rows.empty() ? n : rows.size() - 1;
+}
 
 /// Group g of `s.node_rows()` (detail::group_range): the mean of its
 /// nodes' current positions X + u [m] and the sum of their work `w`, as
@@ -306,7 +310,7 @@ Partition rcb_live(const S& s, int parts, std::span<const double> w) {
     throw InvalidArgument("parallel::rcb_live work", std::to_string(w.size()),
                           "needs one weight per node (" + std::to_string(n) + ")");
   const auto rows = s.node_rows();
-  const std::size_t groups = rows.empty() ? n : rows.size() - 1;
+  const std::size_t groups = detail::group_count(rows, n);
   std::vector<double> gx(groups), gy(groups), gz(groups), gw(groups);
   for (std::size_t g = 0; g < groups; ++g) {
     const auto c = detail::group_centre(s, w, g);
