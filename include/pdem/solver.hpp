@@ -875,6 +875,13 @@ public:
     if constexpr (Contact::enabled) return m_contact.num_listed_pairs();
     else return 0;
   }
+  /// The listed node-node pairs (i, j), i < j, ascending: their first
+  /// and second nodes. Distributed: the serial run's pairs with a node of
+  /// this rank's (every pair after gather_state()). Empty without contact.
+  std::pair<std::span<const index_t>, std::span<const index_t>> listed_pairs() const noexcept {
+    if constexpr (Contact::enabled) return {m_contact.listed_first(), m_contact.listed_second()};
+    else return {};
+  }
   long long contact_rebuilds() const noexcept {
     if constexpr (Contact::enabled) return m_contact.rebuilds();
     else return 0;

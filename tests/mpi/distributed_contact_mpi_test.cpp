@@ -239,6 +239,26 @@ TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bit
     CHECK(comm.bytes_sent() > 0);
   }
   if (size > 2) CHECK(s.bond_ghosts() > 0);  // the cuts run through the blocks
+  // Each rank holds the serial list's pairs with a node of its own, in the
+  // serial order, and no other: the list is not held whole on every rank.
+  const auto [pi, pj] = s.listed_pairs();
+  const auto [qi, qj] = serial.listed_pairs();
+  std::vector<std::pair<int, int>> held, expected;
+  for (std::size_t p = 0; p < pi.size(); ++p) held.emplace_back(pi[p], pj[p]);
+  for (std::size_t p = 0; p < qi.size(); ++p)
+    if (part.owner[std::size_t(qi[p])] == rank || part.owner[std::size_t(qj[p])] == rank)
+      expected.emplace_back(qi[p], qj[p]);
+  CHECK(held == expected);
+  const long long held_all = mpi_sum(comm, (long long)held.size());
+  MESSAGE("pairs listed: " << qi.size() << " serially, " << held.size() << " on this rank, " << held_all
+                           << " on all " << size << " ranks");
+  if (size > 1) CHECK(held_all < (long long)(size * qi.size()));
+  CHECK(held_all >= (long long)qi.size());
+  // After a gather every rank holds the whole list, and the run goes on.
+  s.gather_state();
+  const auto [gi, gj] = s.listed_pairs();
+  CHECK(std::equal(gi.begin(), gi.end(), qi.begin(), qi.end()));
+  CHECK(std::equal(gj.begin(), gj.end(), qj.begin(), qj.end()));
   // The intact bonds summed exactly over the ranks are the serial count.
   pdem::parallel::ExactSum intact;
   for (std::size_t i = 0; i < n; ++i)

@@ -3,17 +3,21 @@
 // its own nodes of a field, exchanges, and then holds its ghosts' values
 // with the owners' bits (and nothing else of other ranks); the bytes sent
 // are the plan's send lists. The same for three fields sent in one message.
+// And the counts' all-to-all that sizes the contact lists' exchange.
 #define DOCTEST_CONFIG_IMPLEMENT
 #include <doctest/doctest.h>
 
+#include <pdem/mpi/communicator.hpp>
 #include <pdem/mpi/halo_exchange.hpp>
 #include <pdem/search/cell_list.hpp>
 
 #include <mpi.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <set>
+#include <span>
 #include <vector>
 
 TEST_CASE("mpi halo exchange: ghosts hold their owners' values, bit for bit, and nothing else arrives") {
@@ -80,6 +84,41 @@ TEST_CASE("mpi halo exchange: ghosts hold their owners' values, bit for bit, and
   }
   CHECK(wrong3 == 0);
   CHECK(ex.bytes_sent() == 4 * expect);
+}
+
+namespace {
+// The base class's alltoall (through allgather) over MPI's other calls.
+struct DefaultAlltoall final : pdem::parallel::Communicator {
+  pdem::mpi::Communicator& c;
+  explicit DefaultAlltoall(pdem::mpi::Communicator& m) : c(m) {}
+  int rank() const noexcept override { return c.rank(); }
+  int size() const noexcept override { return c.size(); }
+  void allgather(std::span<const double> mine, std::vector<double>& all, std::vector<int>& counts) override {
+    c.allgather(mine, all, counts);
+  }
+  void allreduce_sum(std::span<std::int64_t> v) override { c.allreduce_sum(v); }
+  void exchange(std::span<const std::vector<double>> s, std::span<std::vector<double>> r) override { c.exchange(s, r); }
+};
+}  // namespace
+
+TEST_CASE("alltoall: rank q receives from rank r what r sent to q, over MPI and by the default through allgather") {
+  pdem::mpi::Communicator comm(MPI_COMM_WORLD);
+  DefaultAlltoall base(comm);
+  const int rank = comm.rank(), size = comm.size();
+  for (pdem::parallel::Communicator* c : {static_cast<pdem::parallel::Communicator*>(&comm),
+                                          static_cast<pdem::parallel::Communicator*>(&base)}) {
+    const auto P = static_cast<std::size_t>(size);
+    std::vector<std::int64_t> send(P), recv(P, -1);
+    // Distinct values, above 2^31 (the counts are 64-bit).
+    for (int q = 0; q < size; ++q) send[std::size_t(q)] = (std::int64_t(1) << 33) + 1000 * rank + q;
+    c->alltoall(send, recv);
+    long wrong = 0;
+    for (int q = 0; q < size; ++q) wrong += recv[std::size_t(q)] == (std::int64_t(1) << 33) + 1000 * q + rank ? 0 : 1;
+    CAPTURE(rank);
+    CHECK(wrong == 0);
+    std::vector<std::int64_t> short_recv(P + 1);
+    CHECK_THROWS_AS(c->alltoall(send, short_recv), pdem::InvalidArgument);
+  }
 }
 
 #include "mpi_doctest_main.hpp"

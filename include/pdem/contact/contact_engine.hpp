@@ -244,11 +244,14 @@ public:
   /// this rank evaluates the pairs with a node it owns (`owner[i] ==
   /// comm.rank()`), with those nodes as first or second node, and the wall
   /// entries of its nodes, and gathers the forces of its nodes only. Every
-  /// rank keeps the same lists as the serial run: each evaluation the ranks
+  /// rank holds the serial run's candidates and the serial list's pairs
+  /// with a node of its own, in the serial order: each evaluation the ranks
   /// gather, from each other, the bonds their rows have just broken, their
   /// new candidates and their nodes that moved off their listing position
   /// (with those nodes' displacements), and so take the serial run's
-  /// rebuild decisions; the pairs' other nodes (u, v, omega) are sent by
+  /// rebuild decisions; a full rebuild lists each candidate's row at its
+  /// owner, which sends the pairs naming another rank's node second to that
+  /// rank (exchange_rows); the pairs' other nodes (u, v, omega) are sent by
   /// their owners. Lists built before (a run that stepped, a checkpoint
   /// loaded, a run distributed anew) are kept, as the serial run keeps
   /// them. The wall reactions and the contact count are exact sums
@@ -270,17 +273,19 @@ public:
     for (auto* b : {&m_dist.sbuf, &m_dist.rbuf}) b->assign(std::size_t(P), {});
     m_dist.halo_stale = true;
     m_dist.own_cand_of = std::size_t(-1);  // made afresh at the next use
-    // Lists already built stay: every rank holds the same ones, the serial
-    // run's (a run distributed anew, Solver::redistribute, has gathered
-    // each pair's history from its owner first), so listing afresh here
-    // would only add rebuilds the serial run does not make, and move the
-    // listing positions its later rebuild decisions start from. The
-    // ownership's own structures (the pairs' ghosts, this rank's rows and
-    // candidates) are made afresh at the next evaluation.
+    // Lists already built stay, as the serial run keeps them (a run
+    // distributed anew, Solver::redistribute, has gathered them whole
+    // first): listing afresh here would only add rebuilds the serial run
+    // does not make, and move the listing positions its later rebuild
+    // decisions start from. The rank keeps their pairs with a node of its
+    // own. The ownership's other structures (the pairs' ghosts, this rank's
+    // rows and candidates) are made afresh at the next evaluation.
+    keep_own_pairs();
   }
   /// Solver::gather_state's contact part (collective): every node's
-  /// angular velocity, contact force and torque from its owner, every
-  /// pair's tangential history and touch flag from its first node's owner,
+  /// angular velocity, contact force and torque from its owner, the whole
+  /// pair list (each pair with its tangential history, touch flag and last
+  /// force and torque) from the pairs' first nodes' owners,
   /// every wall entry's history from its node's owner (`histories`
   /// false: the node fields alone); to rank `root` alone when >= 0.
   void gather_state(bool histories, int root = -1) {
@@ -300,12 +305,24 @@ public:
         put(m_tq, i);
         put(m_fc, i);
       }
+    // A pair: i, j, its two bond indices, history, touch flag and last
+    // force and torque.
+    constexpr std::size_t pair_width = 14;
     if (histories) {
+      const std::size_t c0 = mine.size();
+      mine.push_back(0.0);
       for (std::size_t p = 0; p < m_pi.size(); ++p)
         if (d.owner[std::size_t(m_pi[p])] == me) {
+          mine.push_back(double(m_pi[p]));
+          mine.push_back(double(m_pj[p]));
+          mine.push_back(double(m_kij[p]));
+          mine.push_back(double(m_kji[p]));
           put(m_pft, p);
           mine.push_back(double(m_ptouch[p]));
+          for (const vec* o : {&m_pout[p].F, &m_pout[p].t})
+            for (int c = 0; c < 3; ++c) mine.push_back(double((*o)[c]));
         }
+      mine[c0] = double((mine.size() - c0 - 1) / pair_width);
       for (const WallData& w : m_walls)
         for (std::size_t a = 0; a < w.nodes.size(); ++a)
           if (d.owner[std::size_t(w.nodes[a])] == me) put(w.ft, a);
@@ -330,11 +347,37 @@ public:
       get(m_fc, i, c);
     }
     if (!histories) return;
-    for (std::size_t p = 0; p < m_pi.size(); ++p) {
-      std::size_t& c = at[std::size_t(d.owner[std::size_t(m_pi[p])])];
-      get(m_pft, p, c);
-      m_ptouch[p] = std::uint8_t(d.all[c++]);
+    // Each rank holds its nodes' pairs alone (exchange_rows): the whole
+    // list from every rank's pairs with its node first, in (i, j) order.
+    std::vector<std::size_t> start;  // of each pair in d.all
+    for (std::size_t q = 0; q < at.size(); ++q) {
+      std::size_t& c = at[q];
+      const std::size_t m = std::size_t(d.all[c++]);
+      for (std::size_t k = 0; k < m; ++k, c += pair_width) start.push_back(c);
     }
+    std::sort(start.begin(), start.end(), [&](std::size_t x, std::size_t y) {
+      return d.all[x] < d.all[y] || (d.all[x] == d.all[y] && d.all[x + 1] < d.all[y + 1]);
+    });
+    const std::size_t np = start.size();
+    PairBlock nw;
+    nw.reserve(np);
+    Field3<T> ft;
+    ft.resize(np);
+    std::vector<std::uint8_t> touch(np);
+    std::vector<PairOut> out(np);
+    for (std::size_t p = 0; p < np; ++p) {
+      std::size_t c = start[p];
+      nw.i.push_back(index_t(d.all[c]));
+      nw.j.push_back(index_t(d.all[c + 1]));
+      nw.kij.push_back(offset_t(d.all[c + 2]));
+      nw.kji.push_back(offset_t(d.all[c + 3]));
+      c += 4;
+      get(ft, p, c);
+      touch[p] = std::uint8_t(d.all[c++]);
+      for (vec* o : {&out[p].F, &out[p].t})
+        for (int e = 0; e < 3; ++e) (*o)[e] = T(d.all[c++]);
+    }
+    set_pairs(std::move(nw), std::move(ft), std::move(touch), std::move(out));
     for (WallData& w : m_walls)
       for (std::size_t a = 0; a < w.nodes.size(); ++a) get(w.ft, a, at[std::size_t(d.owner[std::size_t(w.nodes[a])])]);
   }
@@ -459,6 +502,11 @@ public:
   std::size_t num_contacts() const noexcept { return m_active; }
   std::size_t num_candidates() const noexcept { return m_cand.size(); }
   std::size_t num_listed_pairs() const noexcept { return m_pi.size(); }
+  /// The listed pairs' first and second nodes, ascending by (first,
+  /// second). Distributed: the serial list's pairs with a node of this
+  /// rank's (the whole list after gather_state()).
+  std::span<const index_t> listed_first() const noexcept { return m_pi; }
+  std::span<const index_t> listed_second() const noexcept { return m_pj; }
   long long rebuilds() const noexcept { return m_rebuilds + m_causes.row_updates; }
   /// Why the lists were rebuilt, counted by cause (rebuilds of compute()).
   const RebuildCauses& rebuild_causes() const noexcept { return m_causes; }
@@ -1326,9 +1374,9 @@ private:
     return Rebuild::full;
   }
 
-  // Who sends whom which nodes for the pairs: the lists are every rank's,
-  // so each rank finds its sends and receives alone: for a pair of nodes of
-  // two ranks, each rank needs the other's node. Only this rank's
+  // Who sends whom which nodes for the pairs: both ranks of a pair of
+  // nodes of two ranks hold it, so each rank finds its sends and receives
+  // alone: each needs the other's node. Only this rank's
   // candidates' pairs are walked: their rows (as first node) and the pairs
   // that name them second (m_gj), not every listed pair.
   void contact_halo() {
@@ -1480,7 +1528,8 @@ private:
     m_fast.clear();
 
     // Distributed: each rank lists the rows of its own candidates, and the
-    // ranks gather them (below).
+    // ranks send each other the pairs that name a node of theirs second
+    // (exchange_rows).
     const std::vector<index_t>& rows = m_dist.comm ? own_candidates() : m_cand;
     const std::size_t nr = rows.size();
     const int nt = nr > omp_min_items ? detail::max_threads() : 1;
@@ -1510,7 +1559,7 @@ private:
     PairBlock all;
     all.reserve(np);
     for (const PairBlock& b : blk) all.append(b);
-    install_pairs(m_dist.comm ? gather_rows(all) : std::move(all));
+    install_pairs(m_dist.comm ? exchange_rows(std::move(all)) : std::move(all));
   }
 
   // Re-lists the rows of the nodes in m_moved (moved skin h / 2 off their x0)
@@ -1555,6 +1604,14 @@ private:
       });
       m_fast_grid.visit(xi.data(), take);
     }
+    // Distributed: the pairs with a node of this rank's (every rank finds
+    // every updated row: the updated nodes are every rank's).
+    const std::uint8_t* own = m_dist.owned.data();
+    const bool dist = m_dist.comm != nullptr;
+    if (dist)
+      found.erase(std::remove_if(found.begin(), found.end(),
+                                 [&](const auto& f) { return !own[std::size_t(f.first)] && !own[std::size_t(f.second)]; }),
+                  found.end());
     std::sort(found.begin(), found.end());
     // Merge the kept pairs (neither node updated; sorted) with the found ones.
     PairBlock all;
@@ -1564,6 +1621,7 @@ private:
     for (std::size_t p = 0; p <= np; ++p) {
       const bool end = p == np;
       if (!end && (m_upd[std::size_t(m_pi[p])] || m_upd[std::size_t(m_pj[p])])) continue;
+      if (!end && dist && !own[std::size_t(m_pi[p])] && !own[std::size_t(m_pj[p])]) continue;
       while (q < found.size() && (end || found[q] < std::pair(m_pi[p], m_pj[p]))) {
         all.add(s, fam, found[q].first, found[q].second);
         ++q;
@@ -1610,79 +1668,121 @@ private:
   };
 
   // A distributed full build: `mine` holds this rank's candidates' rows
-  // (sorted by (i, j)); every rank receives every rank's (one allgather of
-  // 3 values a pair and 2 a row, sent only by the row's owner) and joins
-  // them in candidate order, the serial run's list. Before, every rank
-  // listed every candidate's row: in the stack, a quarter of a rank's time.
-  PairBlock gather_rows(const PairBlock& mine) {
+  // (sorted by (i, j)). The rank keeps them, and receives the pairs of the
+  // other ranks' rows that name one of its nodes second, from the rows'
+  // owners (4 values a pair, a message to each rank that gets some, sized
+  // by one all-to-all of the counts): its list is the serial run's pairs
+  // with a node of its own, in the serial order. A pair of two other ranks'
+  // nodes is not held here. Until session 23 every rank gathered every
+  // rank's rows (an allgather of the whole list) and joined them.
+  PairBlock exchange_rows(PairBlock&& mine) {
     Dist& d = m_dist;
-    std::vector<double>& out = d.mine;
-    out.clear();
-    out.reserve(2 * own_candidates().size() + 3 * mine.i.size());
-    std::size_t p = 0;
-    for (index_t i : own_candidates()) {
-      const std::size_t h = out.size();
-      out.push_back(double(i));
-      out.push_back(0.0);
-      for (; p < mine.i.size() && mine.i[p] == i; ++p) {
-        out.push_back(double(mine.j[p]));
-        out.push_back(double(mine.kij[p]));
-        out.push_back(double(mine.kji[p]));
-      }
-      out[h + 1] = double((out.size() - h - 2) / 3);
+    const std::size_t P = d.sbuf.size();
+    for (auto& b : d.sbuf) b.clear();
+    for (std::size_t p = 0; p < mine.i.size(); ++p) {
+      const std::size_t j = std::size_t(mine.j[p]);
+      if (d.owned[j]) continue;
+      std::vector<double>& b = d.sbuf[std::size_t(d.owner[j])];
+      b.push_back(double(mine.i[p]));
+      b.push_back(double(j));
+      b.push_back(double(mine.kij[p]));
+      b.push_back(double(mine.kji[p]));
     }
-    d.comm->allgather(out, d.all, d.counts);
-    // Each rank's rows come in ascending candidate order, so one cursor a
-    // rank, walking the candidates in order, takes them in list order.
-    std::vector<std::size_t> at(d.counts.size(), 0);
-    for (std::size_t q = 1; q < at.size(); ++q) at[q] = at[q - 1] + std::size_t(d.counts[q - 1]);
-    const std::size_t np = (d.all.size() - 2 * m_cand.size()) / 3;
-    PairBlock all;
-    all.reserve(np);
-    for (index_t i : m_cand) {
-      std::size_t& c = at[std::size_t(d.owner[std::size_t(i)])];
-      if (c + 1 >= d.all.size() || index_t(d.all[c]) != i)
-        throw std::logic_error("ContactEngine::gather_rows: the ranks' candidate rows disagree at node " +
-                               std::to_string(i));
-      const std::size_t len = std::size_t(d.all[c + 1]);
-      c += 2;
-      for (std::size_t k = 0; k < len; ++k, c += 3) {
-        all.i.push_back(i);
-        all.j.push_back(index_t(d.all[c]));
-        all.kij.push_back(offset_t(d.all[c + 1]));
-        all.kji.push_back(offset_t(d.all[c + 2]));
+    std::vector<std::int64_t> ns(P), nr(P);
+    for (std::size_t q = 0; q < P; ++q) ns[q] = std::int64_t(d.sbuf[q].size());
+    d.comm->alltoall(ns, nr);
+    std::size_t total = mine.i.size();
+    for (std::size_t q = 0; q < P; ++q) {
+      d.rbuf[q].resize(std::size_t(nr[q]));
+      total += std::size_t(nr[q]) / 4;
+    }
+    d.comm->exchange(d.sbuf, d.rbuf);
+    if (total == mine.i.size()) return std::move(mine);
+    // Each block is sorted; the pairs are distinct (a pair is in its first
+    // node's row, listed by that node's owner alone).
+    struct Entry {
+      index_t i, j;
+      offset_t kij, kji;
+    };
+    auto before = [](const Entry& x, const Entry& y) { return x.i < y.i || (x.i == y.i && x.j < y.j); };
+    std::vector<Entry> e;
+    e.reserve(total);
+    for (std::size_t p = 0; p < mine.i.size(); ++p) e.push_back({mine.i[p], mine.j[p], mine.kij[p], mine.kji[p]});
+    for (std::size_t q = 0; q < P; ++q) {
+      if (d.rbuf[q].empty()) continue;
+      const std::size_t mid = e.size();
+      for (std::size_t c = 0; c + 3 < d.rbuf[q].size(); c += 4) {
+        const double* r = d.rbuf[q].data() + c;
+        e.push_back({index_t(r[0]), index_t(r[1]), offset_t(r[2]), offset_t(r[3])});
       }
+      std::inplace_merge(e.begin(), e.begin() + std::ptrdiff_t(mid), e.end(), before);  // a merge a sender
+    }
+    PairBlock all;
+    all.reserve(total);
+    for (const Entry& x : e) {
+      all.i.push_back(x.i);
+      all.j.push_back(x.j);
+      all.kij.push_back(x.kij);
+      all.kji.push_back(x.kji);
     }
     return all;
   }
 
+  // Distributed: drops the pairs of two other ranks' nodes (a list held
+  // whole: loaded, gathered, or built before the ownership).
+  void keep_own_pairs() {
+    const std::uint8_t* own = m_dist.owned.data();
+    PairBlock mine;
+    mine.reserve(m_pi.size());
+    for (std::size_t p = 0; p < m_pi.size(); ++p)
+      if (own[std::size_t(m_pi[p])] || own[std::size_t(m_pj[p])]) {
+        mine.i.push_back(m_pi[p]);
+        mine.j.push_back(m_pj[p]);
+        mine.kij.push_back(m_kij[p]);
+        mine.kji.push_back(m_kji[p]);
+      }
+    if (mine.i.size() < m_pi.size()) install_pairs(std::move(mine), true);
+  }
+
   // Makes `nw` (sorted by (i, j)) the pair list, carrying the tangential
   // history of pairs present in both lists, and builds the rows.
-  void install_pairs(PairBlock&& nw) {
-    const std::size_t np = nw.i.size(), nc = m_cand.size();
+  // `outputs`: the pairs' last forces and torques too (else they are
+  // valid again after the next evaluation, which follows a rebuild).
+  void install_pairs(PairBlock&& nw, bool outputs = false) {
+    const std::size_t np = nw.i.size();
     Field3<T> ft;
     ft.resize(np);
     std::vector<std::uint8_t> touch(np, 0);
+    std::vector<PairOut> out;
+    if (!outputs) out = std::move(m_pout);  // its storage, as it was
+    out.resize(np);
     for (std::size_t p = 0, q = 0; p < np && q < m_pi.size(); ++p) {
       while (q < m_pi.size() && (m_pi[q] < nw.i[p] || (m_pi[q] == nw.i[p] && m_pj[q] < nw.j[p]))) ++q;
       if (q < m_pi.size() && m_pi[q] == nw.i[p] && m_pj[q] == nw.j[p]) {
         set3(ft, p, get3(m_pft, q));
         touch[p] = m_ptouch[q];
+        if (outputs) out[p] = m_pout[q];
       }
     }
+    set_pairs(std::move(nw), std::move(ft), std::move(touch), std::move(out));
+  }
+  // Makes `nw` (sorted by (i, j)) the pair list with these tangential
+  // histories, touch flags and last outputs, and builds the rows.
+  void set_pairs(PairBlock&& nw, Field3<T>&& ft, std::vector<std::uint8_t>&& touch, std::vector<PairOut>&& out) {
+    const std::size_t np = nw.i.size(), nc = m_cand.size();
     m_pi = std::move(nw.i);
     m_pj = std::move(nw.j);
     m_kij = std::move(nw.kij);
     m_kji = std::move(nw.kji);
     m_pft = std::move(ft);
     m_ptouch = std::move(touch);
+    m_pout = std::move(out);  // valid while the pair touches
     m_pbond.resize(np);
     m_bonded_pairs = false;
     for (std::size_t p = 0; p < np; ++p) {
       m_pbond[p] = (m_kij[p] >= 0 || m_kji[p] >= 0) ? 1 : 0;
       m_bonded_pairs = m_bonded_pairs || m_pbond[p];
     }
-    m_pout.resize(np);  // valid while the pair touches
     // Rows: the pairs (i, j) of candidate slot a (node i) are m_poff[a] ..
     // m_poff[a + 1], ascending; the pairs (k, i), k < i, where i is the
     // second node are listed in m_gj[m_gjoff[a] .. m_gjoff[a + 1]], ascending.

@@ -1,7 +1,8 @@
 #pragma once
 /// parallel::Communicator over MPI (target pdem::mpi): the transport of
 /// Solver::distribute. Gathers are MPI_Allgatherv, sums an integer
-/// MPI_Allreduce, messages non-blocking point to point. Every MPI error
+/// MPI_Allreduce, counts MPI_Alltoall, messages non-blocking point to
+/// point. Every MPI error
 /// code becomes a pdem::InvalidArgument naming the call (under
 /// MPI_ERRORS_RETURN; MPI's default handler aborts the job first).
 ///
@@ -82,6 +83,14 @@ public:
   void allreduce_sum(std::span<std::int64_t> v) override {
     const Timer t(m_seconds);
     check(MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_INT64_T, MPI_SUM, m_comm), "MPI_Allreduce");
+  }
+
+  void alltoall(std::span<const std::int64_t> send, std::span<std::int64_t> recv) override {
+    const Timer t(m_seconds);
+    if (send.size() != std::size_t(m_size) || recv.size() != std::size_t(m_size))
+      throw InvalidArgument("mpi::Communicator::alltoall counts", std::to_string(send.size()),
+                            "one count a rank: " + std::to_string(m_size));
+    check(MPI_Alltoall(send.data(), 1, MPI_INT64_T, recv.data(), 1, MPI_INT64_T, m_comm), "MPI_Alltoall");
   }
 
   void exchange(std::span<const std::vector<double>> send, std::span<std::vector<double>> recv) override {

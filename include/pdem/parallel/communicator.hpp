@@ -47,6 +47,20 @@ public:
   /// The element-wise sum over the ranks of `v`, in place, on every rank
   /// (integers: exact, in any order). Collective.
   virtual void allreduce_sum(std::span<std::int64_t> v) = 0;
+  /// For every rank q: sends the count `send[q]` to q and receives q's
+  /// count for this rank into `recv[q]` (both of size()): the sizes of an
+  /// exchange() that only the senders know. Collective. The default
+  /// gathers every rank's whole row (size() numbers a rank).
+  virtual void alltoall(std::span<const std::int64_t> send, std::span<std::int64_t> recv) {
+    const std::size_t P = std::size_t(size()), me = std::size_t(rank());
+    if (send.size() != P || recv.size() != P)
+      throw InvalidArgument("Communicator::alltoall counts", std::to_string(send.size()),
+                            "one count a rank: " + std::to_string(P));
+    std::vector<double> mine(send.begin(), send.end()), all;
+    std::vector<int> counts;
+    allgather(mine, all, counts);
+    for (std::size_t q = 0; q < P; ++q) recv[q] = std::int64_t(all[q * P + me]);
+  }
   /// For every other rank q: sends `send[q]` to q and receives q's message
   /// into `recv[q]`, which the caller has sized to what q sends (an empty
   /// buffer: no message). Both sides must agree on the sizes. Collective
