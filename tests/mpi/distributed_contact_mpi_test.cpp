@@ -254,7 +254,7 @@ TEST_CASE("distributed contact: owned nodes, wall reactions and contacts are bit
                            << " on all " << size << " ranks");
   if (size > 1) CHECK(held_all < (long long)(size * qi.size()));
   CHECK(held_all >= (long long)qi.size());
-  // After a gather every rank holds the whole list, and the run goes on.
+  // After a gather every rank holds the whole list.
   s.gather_state();
   const auto [gi, gj] = s.listed_pairs();
   CHECK(std::equal(gi.begin(), gi.end(), qi.begin(), qi.end()));

@@ -1606,11 +1606,10 @@ private:
     }
     // Distributed: the pairs with a node of this rank's (every rank finds
     // every updated row: the updated nodes are every rank's).
-    const std::uint8_t* own = m_dist.owned.data();
     const bool dist = m_dist.comm != nullptr;
     if (dist)
       found.erase(std::remove_if(found.begin(), found.end(),
-                                 [&](const auto& f) { return !own[std::size_t(f.first)] && !own[std::size_t(f.second)]; }),
+                                 [&](const auto& f) { return !held_here(f.first, f.second); }),
                   found.end());
     std::sort(found.begin(), found.end());
     // Merge the kept pairs (neither node updated; sorted) with the found ones.
@@ -1621,7 +1620,7 @@ private:
     for (std::size_t p = 0; p <= np; ++p) {
       const bool end = p == np;
       if (!end && (m_upd[std::size_t(m_pi[p])] || m_upd[std::size_t(m_pj[p])])) continue;
-      if (!end && dist && !own[std::size_t(m_pi[p])] && !own[std::size_t(m_pj[p])]) continue;
+      if (!end && dist && !held_here(m_pi[p], m_pj[p])) continue;
       while (q < found.size() && (end || found[q] < std::pair(m_pi[p], m_pj[p]))) {
         all.add(s, fam, found[q].first, found[q].second);
         ++q;
@@ -1728,14 +1727,19 @@ private:
     return all;
   }
 
+  // Distributed: whether this rank holds pair (i, j), a pair with a node
+  // of its own.
+  bool held_here(index_t i, index_t j) const noexcept {
+    return m_dist.owned[std::size_t(i)] || m_dist.owned[std::size_t(j)];
+  }
+
   // Distributed: drops the pairs of two other ranks' nodes (a list held
   // whole: loaded, gathered, or built before the ownership).
   void keep_own_pairs() {
-    const std::uint8_t* own = m_dist.owned.data();
     PairBlock mine;
     mine.reserve(m_pi.size());
     for (std::size_t p = 0; p < m_pi.size(); ++p)
-      if (own[std::size_t(m_pi[p])] || own[std::size_t(m_pj[p])]) {
+      if (held_here(m_pi[p], m_pj[p])) {
         mine.i.push_back(m_pi[p]);
         mine.j.push_back(m_pj[p]);
         mine.kij.push_back(m_kij[p]);
